@@ -9,6 +9,7 @@ void bind_dynamics(pybind11::module_& m);
 void bind_motion(pybind11::module_& m);
 void bind_cloth(pybind11::module_& m);
 void bind_sim(pybind11::module_& m);
+void bind_world(pybind11::module_& m);
 void bind_synth(pybind11::module_& m);
 void bind_reaction(pybind11::module_& m);
 }  // namespace kinedyn::bind

@@ -11,6 +11,7 @@ PYBIND11_MODULE(_core, m) {
   kinedyn::bind::bind_motion(m);
   kinedyn::bind::bind_cloth(m);
   kinedyn::bind::bind_sim(m);
+  kinedyn::bind::bind_world(m);
   kinedyn::bind::bind_synth(m);
   kinedyn::bind::bind_reaction(m);
 }

@@ -310,7 +310,7 @@ void bind_cloth(py::module_& m) {
           "capsules",
           [](const PyClothSim& s) {
             py::list out;
-            for (const WorldCapsule& c : s.frame.capsules)
+            for (const BodyCapsule& c : s.frame.capsules)
               out.append(py::make_tuple(to_np(c.p0), to_np(c.p1), c.radius, c.segment,
                                         s.sim->model->collides(c.segment)));
             return out;

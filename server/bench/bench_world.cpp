@@ -1,13 +1,21 @@
-// Per-tick cost of a world as the number of characters grows, without network (issue 7 goal on
-// this 2-core machine: 1,000 characters at 30 Hz with tick p99 <= 33 ms), and what the server
-// adds per tick: encoding one frame per subscription kind and handing it to K subscribers.
+// Per-tick cost of a world as the number of characters (and skirts) grows, without network
+// (issue 7 goal on this 2-core machine: 1,000 characters, 250 of them in skirts, at 30 Hz with
+// tick p99 <= 33 ms), and what the server adds per tick: encoding one frame per subscription
+// kind and handing it to K subscribers.
 //
-// Today's character step is the seam of character_step.hpp (inputs recorded, forward
-// kinematics, frame pose); the numbers grow as the simulation modules land in it.
+// A tick is the real one (world.hpp): every character under tracking + dynamic control and the
+// simulator, the collision stage over all of them, every skirt's cloth step, smoothing and
+// tessellation.  BM_WorldTick reports per-tick wall time percentiles (p50_ms, p99_ms) over its
+// iterations, on a pool of 2 threads (this machine's cores):
+//   build/bench_world --benchmark_filter=BM_WorldTick/
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
 #include <thread>
 
+#include "core/world/character_factory.hpp"
 #include "core/world/world.hpp"
 #include "net/frame_encoder.hpp"
 #include "net/world_hub.hpp"
@@ -18,53 +26,91 @@ using namespace kinedyn::world;
 namespace {
 
 std::shared_ptr<const Model> humanoid() {
-  static const auto m = std::make_shared<const Model>(default_humanoid());
+  static const auto m = std::make_shared<const Model>(
+      load_model_file(std::string(KINEDYN_SOURCE_DIR) + "/data/models/humanoid.json"));
   return m;
 }
 
-// A world of n characters on a grid, after its first tick.
-std::unique_ptr<World> populated(int n, ThreadPool* pool) {
+CharacterFactory& factory() {
+  static CharacterFactory f(std::string(KINEDYN_SOURCE_DIR) + "/data");
+  return f;
+}
+
+// A world of n characters standing on a 1.5 m grid, every (n / skirts)-th in a skirt, after its
+// first tick.
+std::unique_ptr<World> populated(int n, ThreadPool* pool, int skirts = 0) {
   WorldSettings s;
   s.max_characters = n;
   auto w = std::make_unique<World>(1, "bench", s, pool);
+  const int every = skirts > 0 ? std::max(1, n / skirts) : 0;
+  int dressed = 0;
   for (int i = 0; i < n; ++i) {
     const Vec3 at(-30.0 + 1.5 * (i % 40), 0.0, -30.0 + 1.5 * (i / 40));
-    w->submit(SpawnCommand{make_standing_character(i + 1, humanoid(), at, 0.1 * i)});
+    const bool skirt = every > 0 && i % every == 0 && dressed < skirts;
+    dressed += skirt;
+    SpawnResult r =
+        build_character(factory(), i + 1, humanoid(), at, 0.1 * i, skirt ? "skirt" : "");
+    if (!r.character) std::abort();
+    w->submit(SpawnCommand{std::move(r.character)});
   }
   w->tick(nullptr);
   return w;
 }
 
-int cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+constexpr int kThreads = 2;  // this machine's cores (issue 7's goal is for 2 cores)
 
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
+}
+
+// One real tick of n characters, `skirts` of them in skirts; wall time per tick.
 void BM_WorldTick(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
-  ThreadPool pool(cores());
-  auto w = populated(n, &pool);
-  for (auto _ : st) w->tick(nullptr);
+  const int skirts = static_cast<int>(st.range(1));
+  ThreadPool pool(kThreads);
+  auto w = populated(n, &pool, skirts);
+  for (int i = 0; i < 3; ++i) w->tick(nullptr);  // warm-up: buffers at their working sizes
+  std::vector<double> ms;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    w->tick(nullptr);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    st.SetIterationTime(s);
+    ms.push_back(1e3 * s);
+  }
   st.counters["characters"] = n;
+  st.counters["skirts"] = w->garment_count();
+  st.counters["threads"] = kThreads;
+  st.counters["p50_ms"] = percentile(ms, 0.50);
+  st.counters["p99_ms"] = percentile(ms, 0.99);
+  st.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
 }
 BENCHMARK(BM_WorldTick)
-    ->Arg(1)
-    ->Arg(10)
-    ->Arg(100)
-    ->Arg(250)
-    ->Arg(1000)
-    ->Arg(2000)
-    ->Unit(benchmark::kMicrosecond);
+    ->Args({100, 0})
+    ->Args({250, 0})
+    ->Args({500, 0})
+    ->Args({1000, 0})
+    ->Args({250, 250})
+    ->Args({500, 250})
+    ->Args({1000, 250})
+    ->Iterations(30)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
+// The same step on the calling thread only (what one core does).
 void BM_WorldTickOneThread(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   auto w = populated(n, nullptr);
   for (auto _ : st) w->tick(nullptr);
   st.counters["characters"] = n;
 }
-BENCHMARK(BM_WorldTickOneThread)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WorldTickOneThread)->Arg(100)->Unit(benchmark::kMillisecond);
 
-// A tick with a command for every tenth character (impulses and forces, as a fight does).
+// A tick with an impulse for every tenth character (as a fight does).
 void BM_WorldTickWithCommands(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
-  ThreadPool pool(cores());
+  ThreadPool pool(kThreads);
   auto w = populated(n, &pool);
   for (auto _ : st) {
     st.PauseTiming();  // commands are built on request threads, not on the tick
@@ -72,7 +118,7 @@ void BM_WorldTickWithCommands(benchmark::State& st) {
       ImpulseCommand p;
       p.character = i;
       p.impulse.segment = 1;
-      p.impulse.impulse = Vec3(10.0, 0.0, 0.0);
+      p.impulse.impulse = Vec3(1.0, 0.0, 0.0);
       w->submit(p);
     }
     st.ResumeTiming();
@@ -80,7 +126,7 @@ void BM_WorldTickWithCommands(benchmark::State& st) {
   }
   st.counters["characters"] = n;
 }
-BENCHMARK(BM_WorldTickWithCommands)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WorldTickWithCommands)->Arg(250)->Iterations(20)->Unit(benchmark::kMillisecond);
 
 // Encoding one frame of n characters (once per subscription kind and tick).
 void BM_FrameEncode(benchmark::State& st) {
@@ -124,7 +170,7 @@ class InstantStream final : public net::FrameStream {
 void BM_WorldTickWithSubscribers(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const int k = static_cast<int>(st.range(1));
-  ThreadPool pool(cores());
+  ThreadPool pool(kThreads);
   auto w = populated(n, &pool);
   auto hub =
       std::make_shared<net::WorldHub>(1, k, std::make_shared<net::FrameBufferPool>(), nullptr);
@@ -143,8 +189,9 @@ void BM_WorldTickWithSubscribers(benchmark::State& st) {
       static_cast<double>(hub->frames_encoded()) / static_cast<double>(st.iterations());
 }
 BENCHMARK(BM_WorldTickWithSubscribers)
-    ->Args({1000, 1})
-    ->Args({1000, 16})
-    ->Unit(benchmark::kMicrosecond);
+    ->Args({250, 1})
+    ->Args({250, 16})
+    ->Iterations(20)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

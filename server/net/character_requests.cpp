@@ -25,11 +25,8 @@ grpc::Status spawn(ServerState& st, const Session& session, const v1::SpawnReque
                    v1::SpawnResponse& resp) {
   if (grpc::Status s = from_check(world::check_name("model", req.model())); !s.ok()) return s;
   if (grpc::Status s = from_check(world::check_heading(req.heading())); !s.ok()) return s;
-  if (!req.garment().empty()) {
+  if (!req.garment().empty())
     if (grpc::Status s = from_check(world::check_name("garment", req.garment())); !s.ok()) return s;
-    return unimplemented("garment: '" + req.garment() +
-                         "' needs the cloth simulation in the world, which has not landed yet");
-  }
   std::shared_ptr<const Model> model;
   try {
     model = st.models.get(req.model());
@@ -43,6 +40,21 @@ grpc::Status spawn(ServerState& st, const Session& session, const v1::SpawnReque
   }
   const Vec3 position = from_wire(req.position());
   const ServerOptions& o = st.options();
+  if (grpc::Status s = from_check(world::check_spawn_position(position, 1e300)); !s.ok()) return s;
+  // The character (its clip and garment) is built before the lock: loading may take a while.
+  // Its id is given under the lock; ids are only labels until the spawn is queued.
+  world::SpawnResult built =
+      world::build_character(st.factory, 0, model, position, req.heading(), req.garment());
+  switch (built.problem) {
+    case world::SpawnProblem::None:
+      break;
+    case world::SpawnProblem::InvalidArgument:
+      return invalid_argument(built.message);
+    case world::SpawnProblem::NotFound:
+      return not_found(built.message);
+    case world::SpawnProblem::Internal:
+      return internal_error(built.message);
+  }
 
   // The motion synthesizer (3.4) starts in the still posture; it is built before the lock (the
   // model's action library may load now).  Without a fitting `still` the character has none
@@ -78,11 +90,12 @@ grpc::Status spawn(ServerState& st, const Session& session, const v1::SpawnReque
                               std::to_string(w->world->settings().max_characters));
   const world::CharacterId id = st.next_character;
   world::Tick tick = 0;
-  auto character = world::make_standing_character(id, model, position, req.heading());
-  character->synth = std::move(synth);
+  built.character->id = id;
+  built.character->synth = std::move(synth);
   std::shared_ptr<world::SynthSnapshotCell> cell =
-      character->synth ? character->synth->cell : nullptr;
-  if (grpc::Status s = submit_locked(*w, world::SpawnCommand{std::move(character)}, tick); !s.ok())
+      built.character->synth ? built.character->synth->cell : nullptr;
+  if (grpc::Status s = submit_locked(*w, world::SpawnCommand{std::move(built.character)}, tick);
+      !s.ok())
     return s;
   ++st.next_character;
   st.characters[id] = CharacterEntry{req.world_id(), session.id, model, {0.0, 0.0}, cell};

@@ -1,5 +1,8 @@
 #include "net/frame_encoder.hpp"
 
+#include <algorithm>
+#include <cstring>
+
 #include "core/synth/action.hpp"
 #include "net/pose_encoding.hpp"
 
@@ -14,6 +17,19 @@ void set_vec3(v1::Vec3* out, const Vec3& v) {
   out->set_x(v.x);
   out->set_y(v.y);
   out->set_z(v.z);
+}
+
+// Little-endian float32 (the wire's byte order; the server's hosts are little-endian).
+void put_floats(std::string* out, const float* v, std::size_t n) {
+  out->resize(n * sizeof(float));
+  std::memcpy(out->data(), v, n * sizeof(float));
+}
+
+void put_vec3s(std::string* out, const std::vector<Vec3>& v, std::vector<float>& scratch) {
+  scratch.resize(3 * v.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int k = 0; k < 3; ++k) scratch[3 * i + k] = static_cast<float>(v[i][k]);
+  put_floats(out, scratch.data(), scratch.size());
 }
 
 v1::Hand wire_hand(int hand) {
@@ -134,6 +150,90 @@ void FrameEncoder::add_diagnostics() {
     d->set_right_hand_load(c->inputs.hand_load[static_cast<int>(world::Hand::Right)]);
     d->set_left_hand_load(c->inputs.hand_load[static_cast<int>(world::Hand::Left)]);
     d->set_active_forces(static_cast<std::uint32_t>(c->inputs.forces.size()));
+    // The controller's diagnostics of the last step, in the clip's frame: placed in the world.
+    const ControlDiagnostics& g = c->ws.diagnostics;
+    const world::Placement& p = c->placement;
+    const int n = c->model->dof_count();
+    if (g.supported) {
+      set_vec3(d->mutable_zmp(), p.point_to_world(Vec3(g.zmp.x, 0.0, g.zmp.y)));
+      set_vec3(d->mutable_mmp(), p.point_to_world(Vec3(g.mmp.x, 0.0, g.mmp.y)));
+      d->set_zmp_inside_support(g.balanced_output);
+      const auto& poly = c->ws.dynamic.output_balance.polygon;
+      floats_.resize(2 * static_cast<std::size_t>(poly.count));
+      for (int i = 0; i < poly.count; ++i) {
+        const Vec3 v = p.point_to_world(Vec3(poly.vertices[i].x, 0.0, poly.vertices[i].y));
+        floats_[2 * i] = static_cast<float>(v.x);
+        floats_[2 * i + 1] = static_cast<float>(v.z);
+      }
+      put_floats(d->mutable_support_polygon(), floats_.data(), floats_.size());
+    }
+    floats_.resize(n);
+    for (int k = 0; k < n; ++k) floats_[k] = static_cast<float>(g.stress[k]);
+    put_floats(d->mutable_joint_stress(), floats_.data(), n);
+    for (int k = 0; k < n; ++k) floats_[k] = static_cast<float>(c->ws.acc.qdd[k]);
+    put_floats(d->mutable_control_accelerations(), floats_.data(), n);
+    for (int k = 0; k < n; ++k) {
+      const double t = g.torque[k];
+      const double avail = t >= 0 ? g.tau_max[k] : -g.tau_min[k];
+      floats_[k] = static_cast<float>(avail > 0 ? std::abs(t) / avail : (t != 0 ? 1e9 : 0));
+    }
+    put_floats(d->mutable_stress_ratio(), floats_.data(), n);
+    d->set_max_stress_ratio(g.max_stress_ratio);
+    d->set_passive_control(g.passive);
+    d->set_arms_control(g.arms.reason != ControlReason::None);
+    d->set_back_control(g.back.reason != ControlReason::None);
+    d->set_pelvis_control(g.pelvis.reason != ControlReason::None);
+    d->set_regime(regime_name(c->sim.regime));
+    d->set_fell(c->sim.fell);
+  }
+}
+
+void FrameEncoder::add_garments(const world::World& world) {
+  if (kind_.cloth == v1::CLOTH_DETAIL_NONE) return;
+  const bool coarse = kind_.cloth == v1::CLOTH_DETAIL_COARSE;
+  const auto hz = static_cast<world::Tick>(world.settings().tick_hz + 0.5);
+  const bool periodic = hz > 0 && world.frame_tick() % hz == 0;
+  for (const Character* c : selected_) {
+    if (!c->garment) continue;
+    const ClothSimulation& cloth = *c->garment->cloth;
+    v1::GarmentFrame* g = frame_.add_garments();
+    g->set_character_id(c->id);
+    g->set_garment(c->garment->name);
+    g->set_detail(kind_.cloth);
+    // The coarse mesh never changes its triangles (version 1); the tessellated surface says.
+    const std::uint64_t version = coarse ? 1 : cloth.surface.topology_version;
+    g->set_topology_version(static_cast<std::uint32_t>(version));
+    const std::vector<Vec3>& x = coarse ? cloth.state.x : cloth.surface.positions;
+    const std::vector<Vec3>& nrm =
+        coarse ? cloth.smoothing_workspace.average_normal : cloth.surface.normals;
+    g->set_vertex_count(static_cast<std::uint32_t>(x.size()));
+    put_vec3s(g->mutable_positions(), x, floats_);
+    put_vec3s(g->mutable_normals(), nrm, floats_);
+    auto it = std::lower_bound(topology_sent_.begin(), topology_sent_.end(), c->id,
+                               [](const std::pair<world::CharacterId, std::uint64_t>& e,
+                                  world::CharacterId id) { return e.first < id; });
+    const bool known = it != topology_sent_.end() && it->first == c->id;
+    if (!known || it->second != version || periodic) {
+      std::string* out = g->mutable_indices();
+      if (coarse) {
+        const auto& faces = cloth.model->faces;
+        out->resize(faces.size() * 3 * sizeof(std::uint32_t));
+        auto* dst = reinterpret_cast<unsigned char*>(out->data());
+        for (std::size_t f = 0; f < faces.size(); ++f)
+          for (int k = 0; k < 3; ++k) {
+            const auto v = static_cast<std::uint32_t>(faces[f][k]);
+            std::memcpy(dst + (3 * f + k) * sizeof v, &v, sizeof v);
+          }
+      } else {
+        const auto& tris = cloth.surface.triangles;
+        out->resize(tris.size() * sizeof(tris[0]));
+        std::memcpy(out->data(), tris.data(), out->size());
+      }
+      if (known)
+        it->second = version;
+      else
+        topology_sent_.insert(it, {c->id, version});
+    }
   }
 }
 
@@ -153,7 +253,7 @@ void FrameEncoder::encode(const world::World& world, std::string& out) {
   add_poses(world);
   add_events(world);
   add_diagnostics();
-  // Garments: none until cloth runs in the world (the contract's fields stay empty).
+  add_garments(world);
   frame_.SerializeToString(&out);
 }
 

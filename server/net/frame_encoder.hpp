@@ -26,6 +26,7 @@ class FrameEncoder {
   void add_poses(const world::World& world);
   void add_events(const world::World& world);
   void add_diagnostics();
+  void add_garments(const world::World& world);
 
   SubscriptionKind kind_;
   v1::Frame frame_;
@@ -37,6 +38,10 @@ class FrameEncoder {
     bool any;
   };
   std::vector<BlockCursor> cursors_;
+  // Per character with a garment, ascending by id: the topology version last sent (indices are
+  // sent when it changes, and once a second).
+  std::vector<std::pair<world::CharacterId, std::uint64_t>> topology_sent_;
+  std::vector<float> floats_;  // scratch for packing
 };
 
 /// The wire EventKind of a core event kind.

@@ -7,6 +7,7 @@ namespace kinedyn::net {
 ServerState::ServerState(ServerOptions options)
     : models(options.data_dir),
       actions(options.data_dir),
+      factory(options.data_dir),
       action_libraries(options.data_dir),
       pool(options.threads),
       options_(std::move(options)) {}

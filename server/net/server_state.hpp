@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "core/world/action_catalog.hpp"
+#include "core/world/character_factory.hpp"
 #include "core/world/action_libraries.hpp"
 #include "core/world/character_synth.hpp"
 #include "core/world/model_library.hpp"
@@ -85,6 +86,7 @@ class ServerState {
   // Thread-safe on their own.
   world::ModelLibrary models;
   world::ActionCatalog actions;
+  world::CharacterFactory factory;  // clips and garments of spawned characters
   world::ActionLibraries action_libraries;  // the actions each model's characters play (3.3)
   world::ThreadPool pool;
   world::TickLoop loop;

@@ -42,7 +42,7 @@ grpc::Status get_stats(ServerState& st, const Session&, const v1::GetStatsReques
     out->set_tick(w.hub->last_tick());
     fill_tick_time(w.world->stats().summary(), out->mutable_tick_time());
     out->set_characters(w.world->character_count());
-    out->set_garments(0);  // no cloth in worlds yet
+    out->set_garments(static_cast<std::uint32_t>(w.world->garment_count()));
     out->set_subscribers(w.hub->subscribers());
     out->set_subscription_kinds(w.hub->kinds());
     out->set_frames_encoded(w.hub->frames_encoded());
@@ -52,6 +52,7 @@ grpc::Status get_stats(ServerState& st, const Session&, const v1::GetStatsReques
     out->set_commands_applied(w.world->commands_applied());
     w.world->stats().append_window(all, totals);
     resp.set_characters(resp.characters() + out->characters());
+    resp.set_garments(resp.garments() + out->garments());
     resp.set_subscribers(resp.subscribers() + out->subscribers());
     resp.set_frames_sent(resp.frames_sent() + out->frames_sent());
     resp.set_frames_dropped(resp.frames_dropped() + out->frames_dropped());
@@ -62,7 +63,6 @@ grpc::Status get_stats(ServerState& st, const Session&, const v1::GetStatsReques
   merged.ticks = totals.ticks;
   merged.late_ticks = totals.late_ticks;
   fill_tick_time(merged, resp.mutable_tick_time());
-  resp.set_garments(0);
   resp.set_uptime_s(st.uptime_s());
   resp.set_threads(st.pool.size());
   return grpc::Status::OK;

@@ -29,7 +29,7 @@ Vec3 random_vec(std::mt19937& rng, double scale = 1.0) {
 }
 
 /// A body frame with the standing segments and only the given capsules.
-ClothBodyFrame frame_with(const std::vector<WorldCapsule>& capsules) {
+ClothBodyFrame frame_with(const std::vector<BodyCapsule>& capsules) {
   ClothBodyFrame f = standing();
   f.capsules = capsules;
   return f;
@@ -42,7 +42,7 @@ ClothModel free_triangle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return build_cloth_model(mesh, test::humanoid(), standing(), {}, "test", "test");
 }
 
-double segment_triangle_distance(const WorldCapsule& cap, const std::vector<Vec3>& x) {
+double segment_triangle_distance(const BodyCapsule& cap, const std::vector<Vec3>& x) {
   Vec3 s, t;
   return std::sqrt(closest_segment_triangle(cap.p0, cap.p1, x[0], x[1], x[2], s, t));
 }
@@ -97,7 +97,7 @@ TEST(CapsuleGeometry, SegmentTriangleMatchesBruteForceAndDetectsPiercing) {
 
 TEST(ClothCollision, ParticleInsideACapsuleMovesToItsSurface) {
   // A vertical capsule at x = 0; one corner of a triangle is inside it, moving inwards.
-  const WorldCapsule cap{Vec3(0, 0.5, 0), Vec3(0, 1.5, 0), 0.1};
+  const BodyCapsule cap{Vec3(0, 0.5, 0), Vec3(0, 1.5, 0), 0.1};
   const ClothModel m = free_triangle(Vec3(0.05, 1.0, 0.02), Vec3(0.5, 1.0, 0), Vec3(0.5, 1.2, 0));
   ClothState s = make_cloth_state(m, standing());
   s.v[0] = Vec3(-1.0, 0.3, 0.0);
@@ -121,7 +121,7 @@ TEST(ClothCollision, ParticleInsideACapsuleMovesToItsSurface) {
 
 TEST(ClothCollision, FaceThroughACapsuleIsMovedOutWithItsVertices) {
   // A big triangle whose corners are all outside a thin horizontal capsule through its middle.
-  const WorldCapsule cap{Vec3(-1, 1.0, 0.3), Vec3(1, 1.0, 0.3), 0.05};
+  const BodyCapsule cap{Vec3(-1, 1.0, 0.3), Vec3(1, 1.0, 0.3), 0.05};
   const ClothModel m = free_triangle(Vec3(-0.5, 0.7, 0.3), Vec3(0.5, 0.7, 0.3), Vec3(0, 1.4, 0.32));
   ClothState s = make_cloth_state(m, standing());
   ClothWorkspace ws(m, 1);
@@ -144,7 +144,7 @@ TEST(ClothCollision, ContactKeepsTheRelativeVelocityTangential) {
   // A free triangle dropped onto a thick horizontal log (capsule) lands and stays on its
   // surface (it would slide off the frictionless log in time, as it should), with no
   // penetration and a velocity that does not enter the log; it rides along when the log rises.
-  const WorldCapsule log{Vec3(-1, -1.8, 0), Vec3(1, -1.8, 0), 3.0};
+  const BodyCapsule log{Vec3(-1, -1.8, 0), Vec3(1, -1.8, 0), 3.0};
   const ClothModel m =
       free_triangle(Vec3(-0.15, 1.3, -0.1), Vec3(0.15, 1.3, -0.1), Vec3(0, 1.3, 0.2));
   ClothStepSettings st;

@@ -169,7 +169,7 @@ TEST(ClothDynamics, AttachedParticlesFollowTheirSegment) {
   ClothBodyFrame moved = standing();
   const Vec3 d(0.05, 0.01, -0.03);
   for (SegmentPose& p : moved.segments) p.origin += d;
-  for (WorldCapsule& c : moved.capsules) c.p0 += d, c.p1 += d;
+  for (BodyCapsule& c : moved.capsules) c.p0 += d, c.p1 += d;
   step_cloth(skirt, st, standing(), moved, s, ws);
   for (const ClothAttachment& a : skirt.attachments) {
     EXPECT_NEAR(glm::length(s.x[a.particle] - (skirt.rest_positions[a.particle] + d)), 0.0, 1e-12);

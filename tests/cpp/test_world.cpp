@@ -1,10 +1,13 @@
-// The world (server/core/world): commands applied at the next tick in arrival order, the
-// standing pose held, inputs recorded, determinism of a command log.
+// The world (server/core/world): commands applied at the next tick in arrival order, characters
+// standing under dynamic control, impulses and forces through the simulator, collisions between
+// characters, garments, determinism of a command log.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 
+#include "core/world/character_factory.hpp"
+#include "core/world/character_step.hpp"
 #include "core/world/world.hpp"
 #include "test_helpers.hpp"
 
@@ -18,8 +21,16 @@ std::shared_ptr<const Model> shared_humanoid() {
   return m;
 }
 
-SpawnCommand spawn(CharacterId id, Vec3 ground, double heading = 0.0) {
-  return SpawnCommand{make_standing_character(id, shared_humanoid(), ground, heading)};
+CharacterFactory& factory() {
+  static CharacterFactory f(test::source_path("data"));
+  return f;
+}
+
+SpawnCommand spawn(CharacterId id, Vec3 ground, double heading = 0.0,
+                   const std::string& garment = "") {
+  SpawnResult r = build_character(factory(), id, shared_humanoid(), ground, heading, garment);
+  EXPECT_EQ(r.problem, SpawnProblem::None) << r.message;
+  return SpawnCommand{std::move(r.character)};
 }
 
 ImpulseCommand impulse(CharacterId id, const std::string& segment, Vec3 p) {
@@ -91,26 +102,194 @@ TEST(World, CommandsOfOneTickApplyInArrivalOrder) {
   EXPECT_EQ(c.record.loads_released, 1u);
 }
 
-TEST(World, StandingPoseIsHeldWithSolesOnTheGround) {
+namespace {
+
+double max_abs_angle(const Character& c) { return c.state.q.cwiseAbs().maxCoeff(); }
+
+bool finite(const BodyState& s) {
+  return is_finite(s.root_position) && is_finite(s.root_linear_velocity) &&
+         std::isfinite(s.root_orientation.w) && s.q.allFinite() && s.qd.allFinite();
+}
+
+Vec3 foot(const Character& c, const char* name) {
+  return c.kinematics.origin[c.model->find_segment(name)];
+}
+
+// An impulse on the chest from the character's front (its +Z at heading h), N·s.
+ImpulseCommand push_from_front(CharacterId id, double heading, double ns) {
+  ImpulseCommand c = impulse(id, "chest", Vec3(-std::sin(heading), 0.0, -std::cos(heading)) * ns);
+  c.impulse.point = Vec3(0.0, 0.1, 0.1);
+  return c;
+}
+
+}  // namespace
+
+TEST(World, StandingCharacterUnderDynamicControlStaysStandingFor10Seconds) {
   World w(1, "arena", WorldSettings{}, nullptr);
   const double heading = 0.7;
   w.submit(spawn(3, Vec3(2.0, 0.0, -1.0), heading));
-  for (int i = 0; i < 10; ++i) w.tick(nullptr);
+  w.tick(nullptr);
   const Character& c = *w.characters()[0];
   const Model& m = *c.model;
-  EXPECT_EQ(c.state.root_position, Vec3(2.0, m.standing_root_height, -1.0));
-  // Root orientation: heading about +Y; the character's forward (+Z) turns towards +X.
+  const Vec3 root0 = c.state.root_position, right0 = foot(c, "r_foot"), left0 = foot(c, "l_foot");
+  EXPECT_NEAR(root0.x, 2.0, 1e-9);
+  EXPECT_NEAR(root0.z, -1.0, 1e-9);
+  EXPECT_NEAR(root0.y, m.standing_root_height, 1e-9);
+  for (int i = 0; i < 300; ++i) {
+    w.tick(nullptr);
+    ASSERT_EQ(c.sim.regime, SupportRegime::Balanced) << "tick " << w.frame_tick();
+    EXPECT_EQ(find_event(c, EventKind::Fall), nullptr);
+  }
+  EXPECT_NEAR(c.state.root_position.y, root0.y, 0.02);
+  EXPECT_LT(
+      glm::length(Vec3(c.state.root_position.x - root0.x, 0.0, c.state.root_position.z - root0.z)),
+      0.02);
+  EXPECT_LT(glm::length(foot(c, "r_foot") - right0), 1e-6);  // the feet do not slide
+  EXPECT_LT(glm::length(foot(c, "l_foot") - left0), 1e-6);
+  // Still facing `heading` (forward is +Z turned towards +X).
   const Vec3 forward = c.kinematics.rotation[0] * Vec3(0.0, 0.0, 1.0);
-  EXPECT_NEAR(forward.x, std::sin(heading), 1e-12);
-  EXPECT_NEAR(forward.z, std::cos(heading), 1e-12);
-  EXPECT_NEAR(glm::length(c.pose.rotation[0] - c.state.root_orientation), 0.0, 1e-15);
-  for (int i = 1; i < m.segment_count(); ++i)
-    EXPECT_NEAR(std::abs(c.pose.rotation[i].w), 1.0, 1e-15) << m.segments[i].name;
-  // Every sole vertex is on y = 0: the spawn stands the character on the ground.
-  ASSERT_FALSE(m.sole.empty());
+  EXPECT_NEAR(std::atan2(forward.x, forward.z), heading, 0.02);
+  // Every sole vertex still on y = 0; the frame pose is the world state's.
   for (const auto& v : m.sole)
-    EXPECT_NEAR(world_point(c.kinematics, v.segment, v.point).y, 0.0, 1e-9);
-  EXPECT_NEAR(c.kinematics.body_mass, m.mass, 1e-9);
+    EXPECT_NEAR(world_point(c.kinematics, v.segment, v.point).y, 0.0, 1e-6);
+  EXPECT_NEAR(glm::length(c.pose.rotation[0] - c.state.root_orientation), 0.0, 1e-15);
+  EXPECT_TRUE(clip_finished(c));  // `still` has played to its end and is held
+}
+
+TEST(World, SmallPushShowsInThePoseAndBalanceIsRegained) {
+  World w(1, "arena", WorldSettings{}, nullptr);
+  const double heading = -1.2;
+  w.submit(spawn(1, Vec3(-3.0, 0.0, 4.0), heading));
+  w.tick(nullptr);
+  const Character& c = *w.characters()[0];
+  const Vec3 right0 = foot(c, "r_foot");
+  w.submit(push_from_front(1, heading, 15.0));
+  double peak = 0.0;
+  for (int i = 0; i < 150; ++i) {
+    w.tick(nullptr);
+    peak = std::max(peak, max_abs_angle(c));
+    EXPECT_EQ(find_event(c, EventKind::Fall), nullptr);
+    ASSERT_TRUE(finite(c.state));
+  }
+  EXPECT_GT(peak, 0.3);               // the push shows (rad)
+  EXPECT_LT(max_abs_angle(c), 0.15);  // and is absorbed: the still posture is regained
+  EXPECT_EQ(c.sim.regime, SupportRegime::Balanced);
+  EXPECT_FALSE(c.sim.fell);
+  EXPECT_NEAR(c.state.root_position.y, c.model->standing_root_height, 0.03);
+  // The push may lift a foot for a moment (the ground cannot pull); it lands where it was.
+  EXPECT_LT(glm::length(foot(c, "r_foot") - right0), 0.01);
+  EXPECT_EQ(c.record.impulses, 1u);
+}
+
+TEST(World, HugePushMakesTheCharacterFall) {
+  World w(1, "arena", WorldSettings{}, nullptr);
+  w.submit(spawn(1, Vec3(0.0), 0.3));
+  w.tick(nullptr);
+  const Character& c = *w.characters()[0];
+  w.submit(push_from_front(1, 0.3, 300.0));
+  Tick fell_at = 0;
+  for (int i = 0; i < 90; ++i) {
+    w.tick(nullptr);
+    if (const CharacterEvent* e = find_event(c, EventKind::Fall)) {
+      EXPECT_EQ(fell_at, 0u) << "one FALL event";
+      fell_at = e->tick;
+    }
+    ASSERT_TRUE(finite(c.state)) << "tick " << w.frame_tick();
+  }
+  EXPECT_GT(fell_at, 0u);
+  EXPECT_LT(fell_at, 10u);  // at once: the push throws it off its feet
+  EXPECT_TRUE(c.sim.fell);
+  EXPECT_EQ(c.sim.regime, SupportRegime::Unsupported);
+  // On the floor: the pelvis low, nothing through the ground.
+  EXPECT_LT(c.state.root_position.y, 0.6);
+  for (int s = 0; s < c.model->segment_count(); ++s) EXPECT_GT(c.kinematics.origin[s].y, -0.05);
+}
+
+TEST(World, OverlappingCharactersArePushedApart) {
+  World w(1, "arena", WorldSettings{}, nullptr);
+  w.submit(spawn(1, Vec3(0.0, 0.0, 0.0)));
+  w.submit(spawn(2, Vec3(0.25, 0.0, 0.0)));
+  w.tick(nullptr);
+  const Character& a = *w.characters()[0];
+  const Character& b = *w.characters()[1];
+  EXPECT_NE(find_event(a, EventKind::Collision), nullptr);
+  EXPECT_NE(find_event(b, EventKind::Collision), nullptr);
+  for (int i = 0; i < 60; ++i) w.tick(nullptr);
+  const double apart = b.state.root_position.x - a.state.root_position.x;
+  EXPECT_GT(apart, 0.4);  // pushed apart from 0.25 m
+  EXPECT_LT(w.collisions().remaining_overlap(), 0.005);
+  for (const Character* c : {&a, &b}) {
+    EXPECT_FALSE(c->sim.fell);
+    EXPECT_NEAR(c->state.root_position.y, c->model->standing_root_height, 0.03);
+  }
+}
+
+TEST(World, CharacterThrownAgainstAnotherCollides) {
+  // Character 1 is shoved (a force on its chest) into character 2, 0.7 m away: the collision
+  // stage reports the contact, pushes 2 away and keeps the two from going through each other.
+  World w(1, "arena", WorldSettings{}, nullptr);
+  w.submit(spawn(1, Vec3(0.0, 0.0, 0.0)));
+  w.submit(spawn(2, Vec3(0.7, 0.0, 0.0)));
+  w.tick(nullptr);
+  const Character& a = *w.characters()[0];
+  const Character& b = *w.characters()[1];
+  ForceCommand f;
+  f.character = 1;
+  f.force.segment = shared_humanoid()->find_segment("chest");
+  f.force.force = Vec3(600.0, 0.0, 0.0);  // 180 N·s over 0.3 s: it falls against the other
+  f.force.duration = 0.3;
+  w.submit(f);
+  Tick collided_at = 0;
+  for (int i = 0; i < 20; ++i) {
+    w.tick(nullptr);
+    if (!collided_at && find_event(b, EventKind::Collision)) {
+      collided_at = w.frame_tick();
+      EXPECT_NE(find_event(a, EventKind::Collision), nullptr);
+    }
+    EXPECT_LT(w.collisions().remaining_overlap(), 0.02) << "tick " << w.frame_tick();
+    EXPECT_LT(a.state.root_position.x, b.state.root_position.x) << "tick " << w.frame_tick();
+    ASSERT_TRUE(finite(a.state) && finite(b.state));
+  }
+  EXPECT_GT(collided_at, 0u);
+  EXPECT_GT(b.state.root_position.x, 0.75);  // the other one was pushed away (from 0.7 m)
+}
+
+TEST(World, SkirtIsSimulatedAndMovesWithItsCharacter) {
+  World w(1, "arena", WorldSettings{}, nullptr);
+  w.submit(spawn(1, Vec3(3.0, 0.0, 2.0), 1.0, "skirt"));
+  w.tick(nullptr);
+  const Character& c = *w.characters()[0];
+  ASSERT_NE(c.garment, nullptr);
+  EXPECT_EQ(c.garment->name, "skirt");
+  EXPECT_EQ(w.garment_count(), 1);
+  auto centroid = [&] {
+    Vec3 s(0.0);
+    for (const Vec3& x : c.garment->cloth->state.x) s += x;
+    return s / static_cast<double>(c.garment->cloth->state.x.size());
+  };
+  auto horizontal = [](Vec3 v) { return Vec3(v.x, 0.0, v.z); };
+  for (int i = 0; i < 30; ++i) w.tick(nullptr);
+  EXPECT_LT(glm::length(horizontal(centroid() - c.state.root_position)), 0.1);
+  const long frames = c.garment->cloth->frames;
+  EXPECT_EQ(frames, 31);
+  // Pushed over, the character falls; the skirt goes with it and stays finite.
+  w.submit(push_from_front(1, 1.0, 200.0));
+  const Vec3 before = centroid();
+  for (int i = 0; i < 30; ++i) w.tick(nullptr);
+  for (const Vec3& x : c.garment->cloth->state.x) ASSERT_TRUE(is_finite(x));
+  for (const Vec3& x : c.garment->cloth->surface.positions) ASSERT_TRUE(is_finite(x));
+  for (const Vec3& n : c.garment->cloth->surface.normals) ASSERT_TRUE(is_finite(n));
+  EXPECT_GT(glm::length(centroid() - before), 0.2);
+  EXPECT_LT(glm::length(horizontal(centroid() - c.state.root_position)), 0.5);
+}
+
+TEST(World, UnknownGarmentIsNotFound) {
+  SpawnResult r = build_character(factory(), 1, shared_humanoid(), Vec3(0.0), 0.0, "tutu");
+  EXPECT_EQ(r.problem, SpawnProblem::NotFound);
+  EXPECT_EQ(r.character, nullptr);
+  EXPECT_NE(r.message.find("garment: no garment 'tutu'"), std::string::npos) << r.message;
+  r = build_character(factory(), 1, shared_humanoid(), Vec3(0.0), 0.0, "../x");
+  EXPECT_EQ(r.problem, SpawnProblem::InvalidArgument);
 }
 
 TEST(World, ForcesActForTheirDurationAndAreRecorded) {

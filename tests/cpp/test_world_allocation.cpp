@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "core/world/character_factory.hpp"
 #include "core/world/world.hpp"
 #include "test_helpers.hpp"
 
@@ -40,10 +41,17 @@ TEST(WorldAllocation, CounterSeesAllocations) {
 
 TEST(WorldAllocation, SteadyTicksAllocateNothing) {
   auto model = std::make_shared<const Model>(test::humanoid());
+  CharacterFactory factory(test::source_path("data"));
   ThreadPool pool(2);
   World w(1, "arena", WorldSettings{}, &pool);
-  for (CharacterId id = 1; id <= 64; ++id)
-    w.submit(SpawnCommand{make_standing_character(id, model, Vec3(0.1 * id, 0.0, 0.0), 0.0)});
+  // A row of characters 0.8 m apart (standing, colliding only if pushed), every fourth in a
+  // skirt: the step, the collision stage and the cloth all run.
+  for (CharacterId id = 1; id <= 64; ++id) {
+    SpawnResult r = build_character(factory, id, model, Vec3(0.8 * id - 26.0, 0.0, 0.0), 0.0,
+                                    id % 4 == 0 ? "skirt" : "");
+    ASSERT_EQ(r.problem, SpawnProblem::None) << r.message;
+    w.submit(SpawnCommand{std::move(r.character)});
+  }
   // Commands are built on the requesting thread (where allocation is fine); the tick only moves
   // them.  Each tick gets the same mix, so the vectors reach their working sizes in warm-up.
   auto submit_inputs = [&](Tick t) {
@@ -76,6 +84,12 @@ TEST(WorldAllocation, SteadyTicksAllocateNothing) {
     during_ticks += g_allocations.load();
   }
   EXPECT_EQ(during_ticks, 0);
+  for (const auto& c : w.characters())
+    EXPECT_EQ(c->rejected_inputs, 0u)
+        << "character " << c->id << " finite " << c->state.q.allFinite() << " root "
+        << c->state.root_position.x << "," << c->state.root_position.y << " regime "
+        << regime_name(c->sim.regime) << " fell " << c->sim.fell << " load "
+        << c->inputs.hand_load[0] << "," << c->inputs.hand_load[1];
   EXPECT_EQ(w.characters().size(), 64u);
   EXPECT_GT(w.characters()[0]->record.impulses, 0u);
 }

@@ -8,6 +8,7 @@
 #include <new>
 
 #include "core/world/action_libraries.hpp"
+#include "core/world/character_factory.hpp"
 #include "core/world/world.hpp"
 #include "test_helpers.hpp"
 
@@ -34,10 +35,12 @@ TEST(WorldSynthAllocation, SteadyTicksAllocateNothing) {
   auto model = std::make_shared<const Model>(test::humanoid());
   ActionLibraries libraries(test::source_path("data"));
   const auto lib = libraries.for_model(model)->current();
+  CharacterFactory factory(test::source_path("data"));
   ThreadPool pool(2);
   World w(1, "arena", WorldSettings{}, &pool);
-  for (CharacterId id = 1; id <= 32; ++id) {
-    auto c = make_standing_character(id, model, Vec3(0.1 * id, 0.0, 0.0), 0.0);
+  for (CharacterId id = 1; id <= 32; ++id) {  // a row 0.8 m apart
+    auto c =
+        build_character(factory, id, model, Vec3(0.8 * id - 13.0, 0.0, 0.0), 0.0, "").character;
     c->synth = std::make_unique<CharacterSynth>(*model, lib->find("still"), lib->longest_action());
     w.submit(SpawnCommand{std::move(c)});
   }

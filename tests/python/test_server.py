@@ -116,15 +116,27 @@ class Client:
     def world(self, name="arena", **kw):
         return self.call("CreateWorld", worlds_pb2.CreateWorldRequest(name=name, **kw)).world.world_id
 
-    def spawn(self, world_id, x=0.0, z=0.0, heading=0.0, model="humanoid"):
+    def spawn(self, world_id, x=0.0, z=0.0, heading=0.0, model="humanoid", garment=""):
         req = worlds_pb2.SpawnRequest(
-            world_id=world_id, model=model, position=common_pb2.Vec3(x=x, y=0.0, z=z), heading=heading
+            world_id=world_id,
+            model=model,
+            position=common_pb2.Vec3(x=x, y=0.0, z=z),
+            heading=heading,
+            garment=garment,
         )
         return self.call("Spawn", req)
 
-    def stream(self, world_id, encoding=common_pb2.POSE_ENCODING_QUANTIZED, ids=(), diagnostics=False, **kw):
+    def stream(
+        self,
+        world_id,
+        encoding=common_pb2.POSE_ENCODING_QUANTIZED,
+        ids=(),
+        diagnostics=False,
+        cloth=common_pb2.CLOTH_DETAIL_NONE,
+        **kw,
+    ):
         sub = frames_pb2.Subscription(
-            character_ids=list(ids), pose_encoding=encoding, diagnostics=diagnostics
+            character_ids=list(ids), pose_encoding=encoding, diagnostics=diagnostics, cloth=cloth
         )
         req = frames_pb2.StreamFramesRequest(world_id=world_id, subscription=sub)
         return self.stub.StreamFrames(req, metadata=self.md, **kw)
@@ -857,9 +869,138 @@ def test_preconditions_and_unimplemented(client):
         forces_pb2.AttachLoadRequest(character_id=cid, hand=common_pb2.HAND_RIGHT, mass=1.0),
     )
     assert code == grpc.StatusCode.FAILED_PRECONDITION and "release it first" in details
-    skirt = worlds_pb2.SpawnRequest(world_id=w, model="humanoid", garment="skirt")
-    code, details = status_of(client.call, "Spawn", skirt)
-    assert code == grpc.StatusCode.UNIMPLEMENTED and "garment: 'skirt' needs the cloth simulation" in details
+    tutu = worlds_pb2.SpawnRequest(world_id=w, model="humanoid", garment="tutu")
+    code, details = status_of(client.call, "Spawn", tutu)
+    assert code == grpc.StatusCode.NOT_FOUND and "garment: no garment 'tutu' (available: skirt" in details
+
+
+def pose_of(frame, cid):
+    """(root position, rotations) of one character in a FULL frame."""
+    for block in frame.poses:
+        ids = ids_of(block)
+        if cid in ids:
+            pos, rot = decode_full(block)
+            k = ids.index(cid)
+            return pos[k], rot[k]
+    raise AssertionError(f"character {cid} not in frame {frame.tick}")
+
+
+def test_an_impulse_changes_the_streamed_pose_small_is_absorbed_huge_falls(client):
+    w = client.world()
+    small = client.spawn(w, -2.0, 0.0).character_id
+    huge = client.spawn(w, 2.0, 0.0).character_id
+    frames = client.stream(w, common_pb2.POSE_ENCODING_FULL, ids=[small, huge], diagnostics=True)
+    f = next(frames)
+    while len(f.poses) == 0 or len(ids_of(f.poses[0])) < 2:
+        f = next(frames)
+    p0, r0 = pose_of(f, small)
+    point = common_pb2.Vec3(x=0.0, y=0.1, z=0.1)
+    hit = client.call(
+        "ApplyImpulse",
+        forces_pb2.ApplyImpulseRequest(
+            character_id=small, segment="chest", point=point, impulse=common_pb2.Vec3(z=-15.0)
+        ),
+    )
+    client.call(
+        "ApplyImpulse",
+        forces_pb2.ApplyImpulseRequest(
+            character_id=huge, segment="chest", point=point, impulse=common_pb2.Vec3(z=-300.0)
+        ),
+    )
+    fell, moved = [], False
+    while f.tick < hit.tick + 150:  # 5 s
+        f = next(frames)
+        fell += [e.character_id for e in f.events if e.kind == frames_pb2.EVENT_KIND_FALL]
+        if hit.tick <= f.tick <= hit.tick + 10:
+            _, r1 = pose_of(f, small)
+            moved |= not all(same_rotation(r1[s], r0[s], 0.05) for s in range(SEGMENTS))
+    assert moved  # the push shows in the streamed pose
+    assert fell == [huge]
+    p2, r2 = pose_of(f, small)
+    assert np.abs(p2 - p0).max() < 0.03  # balance regained, standing where it stood
+    assert all(same_rotation(r2[s], r0[s], 0.1) for s in range(SEGMENTS))
+    ph, _ = pose_of(f, huge)
+    assert ph[1] < 0.8  # down (standing: 0.94 m); a fallen figure still rolls about
+    diag = {d.character_id: d for d in f.diagnostics}
+    assert diag[small].regime == "balanced" and not diag[small].fell
+    assert diag[huge].regime == "unsupported" and diag[huge].fell
+    frames.cancel()
+
+
+def test_diagnostics_carry_the_dynamic_control(client):
+    w = client.world()
+    cid = client.spawn(w, 1.0, -1.0, heading=0.4).character_id
+    frames = client.stream(w, common_pb2.POSE_ENCODING_NONE, ids=[cid], diagnostics=True)
+    f = next(frames)
+    while not f.diagnostics:
+        f = next(frames)
+    d = f.diagnostics[0]
+    n = len(d.joint_stress) // 4
+    assert n > 18 and len(d.stress_ratio) == len(d.control_accelerations) == 4 * n
+    assert d.regime == "balanced" and d.zmp_inside_support and not d.fell
+    poly = np.frombuffer(d.support_polygon, dtype="<f4").reshape(-1, 2)
+    assert len(poly) >= 4  # both soles on the ground, around the character's ground point
+    assert np.abs(poly.mean(axis=0) - [1.0, -1.0]).max() < 0.15
+    assert abs(d.zmp.y) < 1e-9 and abs(d.zmp.x - 1.0) < 0.15 and abs(d.zmp.z + 1.0) < 0.15
+    ratio = np.frombuffer(d.stress_ratio, dtype="<f4")
+    assert np.isfinite(ratio).all() and (ratio >= 0).all() and ratio.max() < 1.0  # standing is easy
+    frames.cancel()
+
+
+def test_a_skirt_streams_a_finite_mesh_that_moves_with_the_character(client):
+    w = client.world()
+    cid = client.spawn(w, 3.0, 2.0, heading=1.0, garment="skirt").character_id
+    coarse = client.stream(w, common_pb2.POSE_ENCODING_FULL, ids=[cid], cloth=common_pb2.CLOTH_DETAIL_COARSE)
+    tess = client.stream(
+        w, common_pb2.POSE_ENCODING_NONE, ids=[cid], cloth=common_pb2.CLOTH_DETAIL_TESSELLATED
+    )
+    f = next(coarse)
+    while not f.garments:
+        f = next(coarse)
+    g = f.garments[0]
+    assert (g.character_id, g.garment, g.detail, g.vertex_count) == (
+        cid,
+        "skirt",
+        common_pb2.CLOTH_DETAIL_COARSE,
+        66,
+    )
+    x = np.frombuffer(g.positions, dtype="<f4").reshape(-1, 3)
+    normals = np.frombuffer(g.normals, dtype="<f4").reshape(-1, 3)
+    assert np.isfinite(x).all() and np.allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-3)
+    assert len(g.indices) == 108 * 3 * 4  # the first frame carries the triangles
+    pelvis, _ = pose_of(f, cid)
+    assert np.linalg.norm((x.mean(axis=0) - pelvis)[[0, 2]]) < 0.1
+    t = next(tess)
+    while not t.garments:
+        t = next(tess)
+    tg = t.garments[0]
+    assert tg.detail == common_pb2.CLOTH_DETAIL_TESSELLATED and tg.vertex_count > 66
+    assert len(tg.indices) == 1944 * 3 * 4 and tg.topology_version >= 1
+    tx = np.frombuffer(tg.positions, dtype="<f4").reshape(-1, 3)
+    assert np.isfinite(tx).all() and len(tx) == tg.vertex_count
+    tri = np.frombuffer(tg.indices, dtype="<u4")
+    assert tri.max() < tg.vertex_count
+    t = next(tess)
+    assert t.garments and not t.garments[0].indices  # indices only when they change (or each second)
+    # Pushed over, the character falls and the skirt goes with it.
+    client.call(
+        "ApplyImpulse",
+        forces_pb2.ApplyImpulseRequest(
+            character_id=cid, segment="chest", impulse=common_pb2.Vec3(x=-150.0, z=-80.0)
+        ),
+    )
+    start = f.tick
+    while f.tick < start + 30:
+        f = next(coarse)
+    x1 = np.frombuffer(f.garments[0].positions, dtype="<f4").reshape(-1, 3)
+    pelvis1, _ = pose_of(f, cid)
+    assert np.isfinite(x1).all()
+    assert np.linalg.norm(x1.mean(axis=0) - x.mean(axis=0)) > 0.2
+    assert np.linalg.norm((x1.mean(axis=0) - pelvis1)[[0, 2]]) < 0.5
+    stats = client.stats(w).worlds[0]
+    assert stats.garments == 1
+    coarse.cancel()
+    tess.cancel()
 
 
 def test_malformed_bytes_do_not_crash_the_server(server, client):
@@ -948,10 +1089,10 @@ def test_request_rate_is_limited_per_session(data_dir):
 
 def test_a_subscriber_that_stops_reading_loses_frames_not_the_tick(server):
     c = Client(server, "slow")
-    w = c.world(max_characters=300)
-    for i in range(300):
-        c.spawn(w, -20.0 + 0.13 * i, 0.5 * (i % 7))
-    # Full floats: 300 × 292 bytes per frame, so flow control fills within a few frames.
+    w = c.world(max_characters=100)
+    for i in range(100):  # a grid 1.2 m apart: standing, not colliding
+        c.spawn(w, -20.0 + 1.2 * (i % 25), 1.2 * (i // 25))
+    # Full floats: 100 × 292 bytes per frame, so flow control fills within a few frames.
     opts = [("grpc.http2.bdp_probe", 0)]
     with grpc.insecure_channel(server.address, options=opts) as ch:
         stub = animation_pb2_grpc.AnimationStub(ch)

@@ -12,8 +12,10 @@ namespace kinedyn {
 struct Model;
 struct Kinematics;
 
-/// A capsule in world coordinates: the segment p0–p1 swept by a sphere of `radius`.
-struct WorldCapsule {
+/// A capsule of the body in world coordinates: the segment p0–p1 swept by a sphere of `radius`
+/// (named apart from the collision stage's WorldCapsule, collision_shapes.hpp, which has no
+/// segment).
+struct BodyCapsule {
   Vec3 p0{0.0}, p1{0.0};
   double radius = 0.0;
   int segment = -1;  // the body segment it belongs to (-1: not a body part; always collided)
@@ -26,8 +28,8 @@ struct SegmentPose {
 };
 
 struct ClothBodyFrame {
-  std::vector<WorldCapsule> capsules;  // every shape the cloth collides with
-  std::vector<SegmentPose> segments;   // indexed by the body model's segment index
+  std::vector<BodyCapsule> capsules;  // every shape the cloth collides with
+  std::vector<SegmentPose> segments;  // indexed by the body model's segment index
 };
 
 /// Fills `out` from forward kinematics (positions pass): one capsule per segment that has one
@@ -39,7 +41,7 @@ void capture_body_frame(const Model& model, const Kinematics& kin, ClothBodyFram
 ClothBodyFrame standing_body_frame(const Model& model);
 
 /// The capsule a fraction `s` of the way from `a` to `b` (substeps within a frame).
-inline WorldCapsule lerp_capsule(const WorldCapsule& a, const WorldCapsule& b, double s) {
+inline BodyCapsule lerp_capsule(const BodyCapsule& a, const BodyCapsule& b, double s) {
   return {a.p0 + (b.p0 - a.p0) * s, a.p1 + (b.p1 - a.p1) * s, a.radius + (b.radius - a.radius) * s,
           b.segment};
 }

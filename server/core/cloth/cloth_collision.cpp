@@ -24,7 +24,7 @@ void find_candidates(const ClothModel& model, const std::vector<Vec3>& x, double
   for (const Vec3& p : x) lo = glm::min(lo, p), hi = glm::max(hi, p);
   ws.candidate_count = 0;
   for (int c = 0; c < static_cast<int>(ws.capsules.size()); ++c) {
-    const WorldCapsule& k = ws.capsules[c];
+    const BodyCapsule& k = ws.capsules[c];
     if (!model.collides(k.segment)) continue;
     const Vec3 r(k.radius + pad);
     const Vec3 clo = glm::min(k.p0, k.p1) - r, chi = glm::max(k.p0, k.p1) + r;
@@ -67,7 +67,7 @@ int vertex_pass(const ClothModel& model, const ClothStepSettings& st, ClothState
     for (int k = 0; k < ws.candidate_count; ++k) {
       if (!in_box(s.x[i], ws.candidate_lo[k], ws.candidate_hi[k])) continue;
       const int c = ws.candidates[k];
-      const WorldCapsule& cap = ws.capsules[c];
+      const BodyCapsule& cap = ws.capsules[c];
       const double reach = cap.radius + st.collision_margin;
       const double t = closest_on_segment(cap.p0, cap.p1, s.x[i]);
       const Vec3 axis_point = cap.p0 + (cap.p1 - cap.p0) * t;
@@ -103,7 +103,7 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
           chi.z < lo.z)
         continue;
       const int c = ws.candidates[k];
-      const WorldCapsule& cap = ws.capsules[c];
+      const BodyCapsule& cap = ws.capsules[c];
       // Bounding-sphere reject before the exact segment–triangle query.
       const Vec3 centroid = (a + b + e) * (1.0 / 3.0);
       const double rho2 =
@@ -153,7 +153,7 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
 }
 
 /// Signed distance of p outside the capsule grown by `margin` (negative inside).
-double outside(const WorldCapsule& cap, double margin, const Vec3& p) {
+double outside(const BodyCapsule& cap, double margin, const Vec3& p) {
   const double t = closest_on_segment(cap.p0, cap.p1, p);
   return glm::length(p - (cap.p0 + (cap.p1 - cap.p0) * t)) - cap.radius - margin;
 }
@@ -174,7 +174,7 @@ int exit_overlaps(const ClothModel& model, const ClothStepSettings& st, ClothSta
       for (int k = 0; k < ws.candidate_count && inside_of < 0; ++k)
         if (outside(ws.capsules[ws.candidates[k]], 0.0, s.x[i]) < 0.0) inside_of = ws.candidates[k];
       if (inside_of < 0) break;
-      const WorldCapsule& cap = ws.capsules[inside_of];
+      const BodyCapsule& cap = ws.capsules[inside_of];
       if (round == 0) {
         const double t = closest_on_segment(cap.p0, cap.p1, s.x[i]);
         const Vec3 d = s.x[i] - (cap.p0 + (cap.p1 - cap.p0) * t);
@@ -204,11 +204,11 @@ int exit_overlaps(const ClothModel& model, const ClothStepSettings& st, ClothSta
 }  // namespace
 
 double max_penetration(const ClothModel& model, const std::vector<Vec3>& x,
-                       const std::vector<WorldCapsule>& capsules) {
+                       const std::vector<BodyCapsule>& capsules) {
   double worst = 0.0;
   for (int i = 0; i < model.particle_count(); ++i) {
     if (model.inv_mass[i] == 0.0) continue;
-    for (const WorldCapsule& cap : capsules) {
+    for (const BodyCapsule& cap : capsules) {
       if (!model.collides(cap.segment)) continue;
       const double t = closest_on_segment(cap.p0, cap.p1, x[i]);
       const double depth = cap.radius - glm::length(x[i] - (cap.p0 + (cap.p1 - cap.p0) * t));

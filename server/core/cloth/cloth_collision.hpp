@@ -27,6 +27,6 @@ void collide_cloth(const ClothModel& model, const ClothStepSettings& settings, C
 /// Deepest free particle inside any of `capsules` the garment collides with (0 when none
 /// is inside), m.
 double max_penetration(const ClothModel& model, const std::vector<Vec3>& x,
-                       const std::vector<WorldCapsule>& capsules);
+                       const std::vector<BodyCapsule>& capsules);
 
 }  // namespace kinedyn

@@ -15,7 +15,7 @@ ClothWorkspace::ClothWorkspace(const ClothModel& model, int capsule_count) {
 void ClothWorkspace::reserve_capsules(int capsule_count) {
   const size_t c = static_cast<size_t>(capsule_count);
   if (capsules.size() == c) return;
-  capsules.assign(c, WorldCapsule{});
+  capsules.assign(c, BodyCapsule{});
   capsule_v0.assign(c, Vec3(0.0));
   capsule_v1.assign(c, Vec3(0.0));
   candidates.assign(c, -1);

@@ -1,6 +1,11 @@
 #include "core/world/character.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "core/common/error.hpp"
+#include "core/world/character_step.hpp"
 
 namespace kinedyn::world {
 
@@ -8,10 +13,46 @@ namespace {
 // Per-tick inputs rarely exceed a few per character; the vectors grow (once) only past this.
 constexpr int kReservedInputs = 8;
 constexpr int kReservedEvents = 16;
+
+const Clip& checked_clip(const std::shared_ptr<const Clip>& clip, const Model& model) {
+  if (!clip) throw Error("character: no clip to track");
+  std::vector<std::string> dofs;
+  for (const auto& d : model.dofs) dofs.push_back(d.name);
+  check_clip_fits(*clip, dofs, model.name);
+  return *clip;
+}
 }  // namespace
 
-Character::Character(CharacterId id_, std::shared_ptr<const Model> model_)
-    : id(id_), model(std::move(model_)), state(BodyState::standing(*model)), kinematics(*model) {
+Garment::Garment(std::string name_, std::shared_ptr<const ClothModel> model,
+                 const Model& body_model, const Kinematics& kinematics)
+    : name(std::move(name_)) {
+  capture_body_frame(body_model, kinematics, body);
+  cloth = std::make_unique<ClothSimulation>(std::move(model), ClothStepSettings{},
+                                            SmoothingSettings{}, TessellationOptions{}, body);
+}
+
+BodyState clip_state(const Model& model, const Clip& clip, double t) {
+  ClipSample s = ClipSample::for_clip(clip);
+  sample_clip(clip, t, s);
+  BodyState b = BodyState::standing(model);
+  b.root_position = s.root_position;
+  b.root_orientation = s.root_orientation;
+  b.root_linear_velocity = s.root_linear_velocity;
+  b.root_angular_velocity = s.root_angular_velocity;
+  b.q = s.q;
+  b.qd = s.qd;
+  return b;
+}
+
+Character::Character(CharacterId id_, std::shared_ptr<const Model> model_,
+                     std::shared_ptr<const Clip> clip_)
+    : id(id_),
+      model(std::move(model_)),
+      clip((checked_clip(clip_, *model), std::move(clip_))),
+      sim(*model),
+      ws(*model),
+      state(BodyState::standing(*model)),
+      kinematics(*model) {
   inputs.impulses.reserve(kReservedInputs);
   inputs.forces.reserve(kReservedInputs);
   inputs.action_requests.reserve(kReservedInputs);
@@ -19,13 +60,26 @@ Character::Character(CharacterId id_, std::shared_ptr<const Model> model_)
   events.reserve(kReservedEvents);
 }
 
-std::unique_ptr<Character> make_standing_character(CharacterId id,
-                                                   std::shared_ptr<const Model> model,
-                                                   const Vec3& ground, double heading) {
-  auto c = std::make_unique<Character>(id, std::move(model));
-  c->state.root_position = Vec3(ground.x, c->model->standing_root_height, ground.z);
-  c->state.root_orientation = Quat(std::cos(0.5 * heading), 0.0, std::sin(0.5 * heading), 0.0);
-  forward_kinematics(*c->model, c->state, c->kinematics);
+std::unique_ptr<Character> make_standing_character(
+    CharacterId id, std::shared_ptr<const Model> model, std::shared_ptr<const Clip> clip,
+    const Vec3& ground, double heading, std::shared_ptr<const ClothModel> garment,
+    const std::string& garment_name, bool hold_at_end) {
+  auto c = std::make_unique<Character>(id, std::move(model), std::move(clip));
+  const Model& m = *c->model;
+  c->sim.body = clip_state(m, *c->clip, 0.0);
+  // The clip's first root point (x, z) stands on `ground`; the clip's frame turns by heading.
+  const Vec3 start(c->sim.body.root_position.x, 0.0, c->sim.body.root_position.z);
+  c->placement = Placement::from_heading(heading, Vec3(0.0));
+  c->placement.offset = Vec3(ground.x, 0.0, ground.z) - c->placement.vector_to_world(start);
+  state_to_world(c->placement, c->sim.body, c->state);
+  forward_kinematics(m, c->state, c->kinematics);
+  forward_kinematics(m, c->sim.body, c->ws.kin);
+  update_anchors(m, *c->clip, 0.0, c->ws.kin, c->sim.tracking);
+  if (hold_at_end) c->sim.motion_time = std::max(0.0, c->clip->t_total - kHoldHorizon);
+  if (garment) {
+    c->garment = std::make_unique<Garment>(garment_name.empty() ? garment->name : garment_name,
+                                           std::move(garment), m, c->kinematics);
+  }
   return c;
 }
 

@@ -1,15 +1,21 @@
 #pragma once
-// One character of a world: the shared immutable Model, its own BodyState, the scratch its
-// step needs (Kinematics), the inputs commands gave it, and what the frame reports (pose,
-// events).  Everything is sized when the character is built, so stepping it allocates nothing.
+// One character of a world: the shared immutable Model, the clip it tracks, its simulation
+// (controller and simulator state, 2.3.3 / 2.4 / 2.5) in the clip's frame and its placement in
+// the world, its world BodyState and kinematics (what frames, collisions and cloth see), an
+// optional garment, the inputs commands gave it, and what the frame reports (pose, events).
+// Everything is sized when the character is built (on the requesting thread), so stepping it
+// allocates nothing.
 #include <array>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/cloth/cloth_simulation.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "core/sim/character_simulation.hpp"
 #include "core/world/character_synth.hpp"
 #include "core/world/events.hpp"
+#include "core/world/placement.hpp"
 
 namespace kinedyn::world {
 
@@ -65,31 +71,62 @@ struct CharacterPose {
   std::vector<Quat> rotation;
 };
 
+/// A garment worn by a character (chapter 4): its cloth simulation and the body frame it is
+/// stepped against (captured from the character's world kinematics after the collision stage).
+struct Garment {
+  std::string name;
+  std::unique_ptr<ClothSimulation> cloth;
+  ClothBodyFrame body;
+
+  Garment(std::string name, std::shared_ptr<const ClothModel> model, const Model& body_model,
+          const Kinematics& kinematics);
+};
+
 struct Character {
   CharacterId id = 0;
   std::shared_ptr<const Model> model;
-  BodyState state;
-  Kinematics kinematics;
+  /// The target motion the tracking control follows (2.4), in the clip's frame.  It holds its
+  /// last posture once sim.motion_time reaches its end (simulate_step stops the clock there).
+  /// The synthesizer (3.4) replaces it; until then every character tracks `still`.
+  std::shared_ptr<const Clip> clip;
+  Placement placement;      // the clip's frame in the world
+  CharacterSimulation sim;  // sim.body: the state in the clip's frame
+  SimulationWorkspace ws;   // scratch of the step; ws.diagnostics: the last step's control
+  BodyState state;          // sim.body placed in the world (what frames and collisions use)
+  Kinematics kinematics;    // forward kinematics of `state`, world
+  std::unique_ptr<Garment> garment;  // null: none
   CharacterInputs inputs;
   InputRecord record;
   CharacterPose pose;
   std::vector<CharacterEvent> events;  // this tick's, in the order they happened
   Tick spawn_tick = 0;
+  // Hand loads as last given to sim.loads (so they are rebuilt only when they change).
+  std::array<double, kHandCount> applied_hand_load{0.0, 0.0};
+  bool fall_reported = false;
+  std::uint64_t rejected_inputs = 0;  // impulses the simulator refused (never for checked ones)
   // The motion synthesizer (3.4; null: none, requests are rejected) and its target motion's
   // clock.  The simulator tracks synth_target(*this) from motion_time once it runs in the world.
   std::unique_ptr<CharacterSynth> synth;
   double motion_time = 0.0;
 
-  Character(CharacterId id, std::shared_ptr<const Model> model);
+  Character(CharacterId id, std::shared_ptr<const Model> model, std::shared_ptr<const Clip> clip);
 };
+
+/// A character standing on the ground (y = 0) at `ground` (x, z; y ignored by construction, the
+/// caller checks it is 0), facing `heading` rad about +Y (0: facing +Z), in the first posture of
+/// `clip` (which must fit the model; kinedyn::Error otherwise), tracking it.  With `garment`,
+/// it wears one, at rest on the body.  With `hold_at_end` the clip's clock starts where it
+/// stops (character_step.hpp, kHoldHorizon before the end): for a clip that holds one posture
+/// (still), the character holds it from the first tick at the tracking's stable horizon.
+std::unique_ptr<Character> make_standing_character(
+    CharacterId id, std::shared_ptr<const Model> model, std::shared_ptr<const Clip> clip,
+    const Vec3& ground, double heading, std::shared_ptr<const ClothModel> garment = {},
+    const std::string& garment_name = "", bool hold_at_end = false);
+
+/// The state of a clip at time t as a BodyState of `model` (the clip's frame).
+BodyState clip_state(const Model& model, const Clip& clip, double t);
 
 /// The motion the character's synthesizer asks for now (its target motion).
 inline const Clip& synth_target(const Character& c) { return synth::target_motion(c.synth->state); }
-
-/// A character standing at rest on the ground (y = 0) at `ground` (x, z; y ignored by
-/// construction, the caller checks it is 0), facing `heading` rad about +Y (0: facing +Z).
-std::unique_ptr<Character> make_standing_character(CharacterId id,
-                                                   std::shared_ptr<const Model> model,
-                                                   const Vec3& ground, double heading);
 
 }  // namespace kinedyn::world

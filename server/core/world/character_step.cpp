@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 
+#include "core/common/error.hpp"
+
 namespace kinedyn::world {
 
 namespace {
@@ -10,22 +12,61 @@ namespace {
 // A force whose remaining time is below this has acted for its whole duration (durations are
 // multiples of dt up to rounding).
 constexpr double kTimeEpsilon = 1e-9;
+// Where a held load sits in the hand's frame: at the palm (as the squat experiment of 2.6).
+const Vec3 kPalm(0.0, -0.08, 0.0);
 
-void record_impulses(Character& c) {
+void emit(const StepContext& ctx, Character& c, CharacterEvent e) {
+  e.character = c.id;
+  e.tick = ctx.tick;
+  c.events.push_back(e);
+}
+
+void update_hand_loads(Character& c) {
+  if (c.inputs.hand_load == c.applied_hand_load) return;
+  const Model& m = *c.model;
+  c.sim.loads.clear_loads(m);
+  static constexpr const char* kHandSegment[kHandCount] = {"r_hand", "l_hand"};
+  for (int h = 0; h < kHandCount; ++h) {
+    const double mass = c.inputs.hand_load[h];
+    if (!(mass > 0.0)) continue;
+    const int seg = m.find_segment(kHandSegment[h]);
+    if (seg >= 0) c.sim.loads.add_load(m, Load{seg, mass, kPalm});
+  }
+  c.applied_hand_load = c.inputs.hand_load;
+}
+
+/// An impulse (N·s, world) at a point of a segment (segment frame): the world's vectors are
+/// turned into the clip's frame, where the character is simulated.
+void push(Character& c, int segment, const Vec3& point, const Vec3& world_impulse) {
+  const Model& m = *c.model;
+  SimulationWorkspace& ws = c.ws;
+  try {
+    forward_kinematics(m, c.sim.body, ws.kin);
+    if (!c.sim.fell) update_anchors(m, *c.clip, c.sim.motion_time, ws.kin, c.sim.tracking);
+    apply_external_impulse(m, c.sim, segment, world_point(ws.kin, segment, point),
+                           c.placement.vector_to_local(world_impulse), ws);
+  } catch (const Error&) {
+    ++c.rejected_inputs;  // checked at the request boundary; counted if it ever happens
+  }
+}
+
+void apply_impulses(Character& c) {
   for (const AppliedImpulse& p : c.inputs.impulses) {
     c.record.impulses += 1;
     c.record.impulse_sum += p.impulse;
+    push(c, p.segment, p.point, p.impulse);
   }
   c.inputs.impulses.clear();
 }
 
-void record_forces(const StepContext& ctx, Character& c) {
+void apply_forces(const StepContext& ctx, Character& c) {
   auto& forces = c.inputs.forces;
   size_t kept = 0;
   for (size_t i = 0; i < forces.size(); ++i) {
     AppliedForce& f = forces[i];
     const double acting = f.remaining < ctx.dt ? f.remaining : ctx.dt;
     c.record.force_impulse_sum += f.force * acting;
+    push(c, f.segment, f.point, f.force * acting);
     f.remaining -= acting;
     if (f.remaining > kTimeEpsilon) {
       forces[kept++] = f;
@@ -33,15 +74,19 @@ void record_forces(const StepContext& ctx, Character& c) {
     }
     CharacterEvent e;
     e.kind = EventKind::ForceEnded;
-    e.character = c.id;
-    e.tick = ctx.tick;
     e.segment = f.segment;
     e.point = f.point;
     e.vector = f.force;
     e.value = f.duration;
-    c.events.push_back(e);
+    emit(ctx, c, e);
   }
   forces.resize(kept);
+}
+
+void place(Character& c) {
+  state_to_world(c.placement, c.sim.body, c.state);
+  forward_kinematics(*c.model, c.state, c.kinematics);
+  compute_frame_pose(c);
 }
 
 /// The synthesizer (3.4): this tick's requests in arrival order, due transitions, events; its
@@ -76,17 +121,42 @@ void compute_frame_pose(Character& c) {
     c.pose.rotation[i] = to_quat(joint_rotation(m, i, c.state.q));
 }
 
+void sync_from_world_state(Character& c) {
+  state_to_local(c.placement, c.state, c.sim.body);
+  forward_kinematics(*c.model, c.state, c.kinematics);
+  compute_frame_pose(c);
+}
+
+namespace {
+double hold_time(const Clip& clip) {
+  return clip.t_total > kHoldHorizon ? clip.t_total - kHoldHorizon : 0.0;
+}
+}  // namespace
+
+bool clip_finished(const Character& c) { return c.sim.motion_time >= hold_time(*c.clip); }
+
 void step_character(const StepContext& ctx, Character& c) {
-  // Inputs for the simulator and synthesizer, recorded until those modules consume them.
-  record_impulses(c);
-  record_forces(ctx, c);
+  update_hand_loads(c);
+  apply_impulses(c);
+  apply_forces(ctx, c);
+  // The synthesizer (3.4) takes this tick's requests; the simulator still tracks c.clip until
+  // it is switched to synth_target(c) (the synthesizer's clock is c.motion_time).
   c.record.action_requests += c.inputs.action_requests.size();
   if (c.synth) step_synth(ctx, c);
   c.inputs.action_requests.clear();
 
-  // The state is held: no simulator yet.  The frame's kinematics and pose come from it.
-  forward_kinematics(*c.model, c.state, c.kinematics);
-  compute_frame_pose(c);
+  const bool fell_before = c.sim.fell;
+  simulate_step(*c.model, *c.clip, *ctx.simulation, c.sim, c.ws);
+  c.sim.motion_time = std::min(c.sim.motion_time, hold_time(*c.clip));
+  if (c.sim.fell && !fell_before && !c.fall_reported) {
+    CharacterEvent e;
+    e.kind = EventKind::Fall;
+    e.vector = c.placement.vector_to_world(c.sim.tip_axis);
+    e.value = c.sim.tip_angle;
+    emit(ctx, c, e);
+    c.fall_reported = true;
+  }
+  place(c);
 }
 
 }  // namespace kinedyn::world

@@ -1,27 +1,54 @@
 #pragma once
-// The per-character step of a tick (DESIGN.md, data flow of one tick, step 2): the one seam
-// through which the synthesizer (3.4), tracking and dynamic control (2.4, 2.5), the simulator
-// (2.3.3) and the reaction generator (3.5) will move a character.
+// The per-character step of a tick (DESIGN.md, data flow of one tick, step 2): the seam through
+// which the synthesizer (3.4), tracking and dynamic control (2.4, 2.5), the simulator (2.3.3)
+// and the reaction generator (3.5) move a character.  In order:
 //
-// What it does today is only what the core can really do: the character holds the pose it
-// was spawned in (root fixed; gravity is not simulated yet), its forward kinematics and frame
-// pose are computed, and the inputs it was given are recorded (InputRecord) and consumed the
-// way the simulator will consume them (impulses and action requests per tick, forces until
-// their duration has run out).  No motion is invented.
+//  1. hand loads: inputs.hand_load → sim.loads (a point mass at each palm), when they change;
+//  2. impulses: each through the figure's inverse inertia (apply_external_impulse, DESIGN.md
+//     "an impulse changes velocities at once"), after the supporting anchors are brought up to
+//     date as clip_run does, so a push on a standing figure is taken by its feet;
+//  3. forces: a force F acting during this tick is applied as the impulse F·Δt, Δt its share
+//     of the tick (dt, or what is left of its duration).  Why not sim.loads.forces: while the
+//     figure is supported the simulator does not integrate external forces into the motion (the
+//     pelvis follows the controller's commanded acceleration, the ground takes the rest; the
+//     dynamics only judge it), so a force there would shift the ZMP but never push.  As
+//     impulses, a force changes the momentum by ∫F dt through H⁻¹Jᵀ in every regime, exactly
+//     as a sequence of short pushes, and the controller reacts on the next step;
+//  4. simulate_step along the tracked clip (tracking, dynamic control, simulator regimes).
+//     The clip's clock stops kHoldHorizon before its end: from there the target is the final
+//     posture (for every coordinate moving monotonically to it), at a fixed horizon.  Letting
+//     the clock run to the end instead would shrink the Ferguson curve's horizon T (eq. 2.6) to
+//     one step, whose gains (6/T², 4/T) are not stable under Euler integration: a standing
+//     figure with any residual error would blow up.  clip_finished() says when it has stopped;
+//  5. events (a FALL when the support is lost), the world state (sim.body placed), its forward
+//     kinematics and the frame pose.
 //
 // Runs in parallel across characters: it touches only `character`, and allocates nothing.
 #include "core/world/character.hpp"
 
 namespace kinedyn::world {
 
+/// The time before a clip's end at which its clock stops (the final posture is then tracked
+/// with this horizon: gains 6/T² = 24 s⁻², 4/T = 8 s⁻¹; shorter horizons track stiffer and
+/// tip over from smaller pushes, 2 s one the figure drifts under small pushes).
+inline constexpr double kHoldHorizon = 0.5;
+
+/// Whether the character's clip has played to its held end.
+bool clip_finished(const Character& character);
+
 struct StepContext {
-  double dt = 1.0 / 30.0;  // s, the world's fixed step
-  Tick tick = 0;           // the tick being computed
+  double dt = 1.0 / 30.0;                          // s, the world's fixed step
+  Tick tick = 0;                                   // the tick being computed
+  const SimulationSettings* simulation = nullptr;  // settings.dt == dt
 };
 
 void step_character(const StepContext& ctx, Character& character);
 
 /// Fills character.pose from character.state (root orientation, joint rotations).
 void compute_frame_pose(Character& character);
+
+/// Re-derives the world state's kinematics and pose and the clip-frame state after
+/// character.state was changed outside the step (the collision stage).
+void sync_from_world_state(Character& character);
 
 }  // namespace kinedyn::world

@@ -3,16 +3,26 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/common/error.hpp"
 #include "core/world/character_step.hpp"
 
 namespace kinedyn::world {
 
 World::World(WorldId id, std::string name, WorldSettings settings, ThreadPool* pool)
-    : id_(id), name_(std::move(name)), settings_(settings), pool_(pool) {
+    : id_(id),
+      name_(std::move(name)),
+      settings_(settings),
+      pool_(pool),
+      simulation_(settings.simulation),
+      collisions_(settings.collision) {
+  simulation_.dt = settings_.dt();
   pending_.reserve(settings_.max_commands_per_tick);
   applying_.reserve(settings_.max_commands_per_tick);
   characters_.reserve(settings_.max_characters);
   world_events_.reserve(64);
+  figures_.reserve(settings_.max_characters);
+  figure_characters_.reserve(settings_.max_characters);
+  garment_characters_.reserve(settings_.max_characters);
 }
 
 std::optional<Tick> World::submit(Command command) {
@@ -60,6 +70,8 @@ struct World::Applier {
     CharacterEvent e;
     e.kind = EventKind::Spawned;
     w.emit(c, e);
+    w.reserve_collisions(*c.model);
+    if (c.garment) w.garment_count_.fetch_add(1, std::memory_order_relaxed);
     w.characters_.insert(it, std::move(cmd.character));
     w.character_count_.store(static_cast<int>(w.characters_.size()), std::memory_order_relaxed);
   }
@@ -74,6 +86,7 @@ struct World::Applier {
     e.character = cmd.character;
     e.tick = w.tick_;
     w.world_events_.push_back(e);
+    if ((*it)->garment) w.garment_count_.fetch_sub(1, std::memory_order_relaxed);
     w.characters_.erase(it);
     w.character_count_.store(static_cast<int>(w.characters_.size()), std::memory_order_relaxed);
   }
@@ -149,6 +162,91 @@ void World::apply_commands() {
   applying_.clear();
 }
 
+void World::reserve_collisions(const Model& model) {
+  for (const Model* m : reserved_models_)
+    if (m == &model) return;
+  // Figures up to the world's limit; contacts for a crowd where some figures touch or lie on
+  // the ground.  Past that the stage's buffers grow once (and keep their capacity).
+  const int figures = settings_.max_characters;
+  collisions_.reserve(model, figures, 64 + 4 * std::min(figures, 256));
+  reserved_models_.push_back(&model);
+}
+
+void World::collide() {
+  figures_.clear();
+  figure_characters_.clear();
+  for (auto& cp : characters_) {
+    Character& c = *cp;
+    // A state that is not finite cannot be collided (never for a valid simulation): such a
+    // character is left out rather than stopping the world.
+    if (!is_finite(c.state.root_position) || !c.state.q.allFinite() || !c.state.qd.allFinite())
+      continue;
+    CollisionFigure f;
+    f.model = c.model.get();
+    f.state = &c.state;
+    f.loads = &c.sim.loads;
+    f.kinematics = &c.kinematics;
+    int segs[SupportingSegments::kMax];
+    const int ns = supporting_segments(*c.model, c.sim, segs, SupportingSegments::kMax);
+    for (int i = 0; i < ns; ++i) f.support.add(segs[i]);
+    figures_.push_back(f);
+    figure_characters_.push_back(&c);
+  }
+  if (figures_.empty()) return;
+  try {
+    collisions_.step(figures_);
+  } catch (const Error&) {
+    return;  // invalid figures are filtered above; nothing is changed when it throws first
+  }
+  for (size_t i = 0; i < figures_.size(); ++i) {
+    const int fi = static_cast<int>(i);
+    const Vec3 d = collisions_.correction(fi);
+    if (d == Vec3(0.0) && collisions_.contact_indices(fi).empty()) continue;
+    Character& c = *figure_characters_[i];
+    // A standing figure is moved apart whole, its feet with it: that moves its placement (the
+    // clip's frame and the feet's anchors in it), not its pose relative to its feet.
+    if (figures_[i].support.count > 0) c.placement.offset += Vec3(d.x, 0.0, d.z);
+    sync_from_world_state(c);
+  }
+  // A new contact between two characters: a COLLISION event on each (the impulse may be zero
+  // when they only overlapped and were moved apart).
+  for (const Contact& k : collisions_.contacts()) {
+    if (k.figure_b == kGround || k.persisting) continue;
+    CharacterEvent e;
+    e.kind = EventKind::Collision;
+    e.segment = k.segment_a;
+    e.vector = k.impulse;
+    e.value = k.normal_impulse;
+    Character& a = *figure_characters_[k.figure_a];
+    Character& b = *figure_characters_[k.figure_b];
+    e.point = glm::transpose(a.kinematics.rotation[k.segment_a]) *
+              (k.point - a.kinematics.origin[k.segment_a]);
+    emit(a, e);
+    e.segment = k.segment_b;
+    e.vector = -k.impulse;
+    e.point = glm::transpose(b.kinematics.rotation[k.segment_b]) *
+              (k.point - b.kinematics.origin[k.segment_b]);
+    emit(b, e);
+  }
+}
+
+void World::step_garments() {
+  garment_characters_.clear();
+  for (auto& c : characters_)
+    if (c->garment) garment_characters_.push_back(c.get());
+  auto step = [&](int i) {
+    Character& c = *garment_characters_[i];
+    Garment& g = *c.garment;
+    capture_body_frame(*c.model, c.kinematics, g.body);
+    advance_cloth(*g.cloth, g.body);
+  };
+  const int n = static_cast<int>(garment_characters_.size());
+  if (pool_)
+    pool_->parallel_for(n, step);
+  else
+    for (int i = 0; i < n; ++i) step(i);
+}
+
 void World::tick(FrameListener* listener) {
   const auto start = std::chrono::steady_clock::now();
   ++tick_;
@@ -157,12 +255,14 @@ void World::tick(FrameListener* listener) {
 
   apply_commands();
 
-  const StepContext ctx{settings_.dt(), tick_};
+  const StepContext ctx{settings_.dt(), tick_, &simulation_};
   auto step = [&](int i) { step_character(ctx, *characters_[i]); };
   if (pool_)
     pool_->parallel_for(static_cast<int>(characters_.size()), step);
   else
     for (int i = 0; i < static_cast<int>(characters_.size()); ++i) step(i);
+  collide();
+  step_garments();
 
   if (listener) listener->on_frame(*this);
   stats_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

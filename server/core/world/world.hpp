@@ -2,8 +2,13 @@
 // A world (a room): characters under one fixed-rate clock, stepped together.  One tick
 // (DESIGN.md, data flow of one tick):
 //   1. apply the commands queued since the last tick, in arrival order;
-//   2. step every character in parallel on the thread pool (character_step.hpp);
-//   3. (collisions between characters, 4. cloth: when those modules land);
+//   2. step every character in parallel on the thread pool (character_step.hpp: impulses,
+//      forces, loads, tracking + dynamic control + simulator);
+//   3. the collision stage, serial, over all characters at once (collision_pipeline.hpp:
+//      figure–figure contacts and the ground under falling figures, impulses through each
+//      figure's inverse inertia, positional correction); COLLISION events;
+//   4. every garment in parallel: cloth dynamics against its body's capsules, smoothing and
+//      tessellation (cloth_simulation.hpp);
 //   5. hand the frame to the listener (the server encodes and streams it).
 // Frame k has simulation time k·dt, so a run is a pure function of its initial state and its
 // command log (tests/cpp/test_world.cpp checks it bit for bit).
@@ -19,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "core/sim/collision_pipeline.hpp"
 #include "core/world/commands.hpp"
 #include "core/world/thread_pool.hpp"
 #include "core/world/tick_stats.hpp"
@@ -62,6 +68,11 @@ class World {
   const Character* find(CharacterId id) const;
   /// Events of this tick that belong to no living character (despawns).
   const std::vector<CharacterEvent>& world_events() const { return world_events_; }
+  /// Characters wearing a garment (tick thread, like characters()).
+  int garment_count() const { return garment_count_.load(std::memory_order_relaxed); }
+  /// The collision stage's results of the last tick (figure i is figure_characters()[i]).
+  const CollisionPipeline& collisions() const { return collisions_; }
+  const std::vector<Character*>& figure_characters() const { return figure_characters_; }
 
   // Thread-safe counters.
   int character_count() const { return character_count_.load(std::memory_order_relaxed); }
@@ -76,6 +87,9 @@ class World {
   void apply_commands();
   Character* find_mutable(CharacterId id);
   void emit(Character& c, CharacterEvent e);
+  void reserve_collisions(const Model& model);
+  void collide();
+  void step_garments();
 
   const WorldId id_;
   const std::string name_;
@@ -93,6 +107,13 @@ class World {
   std::vector<std::unique_ptr<Character>> characters_;
   std::vector<CharacterEvent> world_events_;
   std::atomic<int> character_count_{0};
+  std::atomic<int> garment_count_{0};
+  SimulationSettings simulation_;
+  CollisionPipeline collisions_;
+  std::vector<CollisionFigure> figures_;
+  std::vector<Character*> figure_characters_;
+  std::vector<Character*> garment_characters_;
+  std::vector<const Model*> reserved_models_;  // models the collision stage is sized for
   std::atomic<std::uint64_t> commands_applied_{0};
   TickStats stats_;
 };

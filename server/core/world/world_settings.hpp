@@ -2,6 +2,9 @@
 // The fixed settings of a world, chosen when it is created.
 #include <string>
 
+#include "core/sim/character_simulation.hpp"
+#include "core/sim/collision_settings.hpp"
+
 namespace kinedyn::world {
 
 struct WorldSettings {
@@ -9,6 +12,9 @@ struct WorldSettings {
   int max_characters = 1000;          // characters alive or queued to spawn
   double half_extent = 64.0;          // m: characters spawn within |x|, |z| <= half_extent
   int max_commands_per_tick = 16384;  // queued commands one tick applies (more: refused)
+  // The controller and simulator of every character (its dt is the world's, set by the world).
+  SimulationSettings simulation;
+  CollisionSettings collision;  // the collision stage between characters and with the ground
 
   double dt() const { return 1.0 / tick_hz; }
 };
