@@ -257,6 +257,8 @@ struct PyWorld {
       d["point"] = to_np(e.point);
       d["vector"] = to_np(e.vector);
       d["value"] = e.value;
+      d["detail"] = e.detail ? e.detail : "";
+      d["action"] = e.action ? py::cast(e.action->name) : py::none();
       out.append(d);
     }
     log.events.clear();
@@ -291,8 +293,45 @@ py::dict diagnostics(const Character& c) {
   d["pelvis_control"] = g.pelvis.reason != ControlReason::None;
   d["center_of_mass"] = to_np(c.kinematics.body_com);
   d["motion_time"] = c.sim.motion_time;
-  d["clip"] = c.clip->name;
+  d["clip"] = c.synth && c.synth->state.current ? c.synth->state.current->name : c.clip->name;
   d["clip_finished"] = clip_finished(c);
+  return d;
+}
+
+/// The motion side of a character (3.4, 3.5): what it is asked to do and how the reaction
+/// generator sees it, in world coordinates.
+py::dict motion(const Character& c) {
+  const Model& m = *c.model;
+  const Placement& p = c.placement;
+  py::dict d;
+  const Clip& target = c.synth ? synth_target(c) : *c.clip;
+  d["action"] = c.synth && c.synth->state.current ? c.synth->state.current->name : c.clip->name;
+  d["motion_time"] = c.sim.motion_time;
+  d["action_finished"] = clip_finished(c);
+  d["falling"] = c.synth ? c.synth->state.falling : false;
+  BodyState want = clip_state(m, target, std::min(c.sim.motion_time, target.t_total));
+  BodyState world_want = want;
+  state_to_world(p, want, world_want);
+  d["desired"] = world_want;
+  py::list supporting, anchors;
+  for (int li = 0; li < kLimbCount; ++li) {
+    const LimbAnchor& a = c.sim.tracking.anchors[li];
+    supporting.append(a.active);
+    anchors.append(to_np(p.point_to_world(a.position)));
+  }
+  d["limb_supporting"] =
+      supporting;  // model.limbs order (right leg, left leg, right arm, left arm)
+  d["limb_anchor"] = anchors;
+  d["limb_names"] = [&] {
+    py::list n;
+    for (const Limb& l : m.limbs) n.append(m.segments[l.segments[2]].name);
+    return n;
+  }();
+  const bool reacts = c.synth && c.reactions;
+  d["root_speed"] =
+      reacts ? c.reactions->last.decision.speed : glm::length(c.sim.body.root_linear_velocity);
+  d["root_acceleration"] = reacts ? c.reactions->last.decision.acceleration : 0.0;
+  d["reaction"] = reacts ? reaction_kind_name(c.reactions->state.active) : "none";
   return d;
 }
 
@@ -407,6 +446,13 @@ void bind_world(py::module_& m) {
           "The last step's control: regime, fell, zmp, mmp, support_polygon (world), stress, "
           "torque, tau_max/min (per DOF), max_stress_ratio, which controls acted, clip, "
           "motion_time")
+      .def(
+          "motion", [](const PyWorld& w, CharacterId id) { return motion(w.alive(id)); },
+          py::arg("character_id"),
+          "The motion side (3.4, 3.5): action, motion_time, action_finished, falling, desired "
+          "(the target motion's BodyState now, world), limb_supporting / limb_anchor / "
+          "limb_names (per limb of the model), root_speed and root_acceleration (the reaction "
+          "check's |ṗ|, |p̈|), reaction (the running reaction's kind)")
       .def(
           "cloth",
           [](const PyWorld& w, CharacterId id, const std::string& detail) {

@@ -1,4 +1,4 @@
-"""The experiments of dissertation 3.6 through the reaction scene (kinedyn scenario fight /
+"""The experiments of dissertation 3.6 through the in-process World (kinedyn scenario fight /
 transition): well-formed metrics from a short run."""
 
 import json
@@ -38,7 +38,7 @@ def test_fight_rejects_bad_input(tmp_path):
         run_fight(distance=-1.0, frames=5)
     with pytest.raises(CliError):
         run_fight(distance=1.0, frames=0)
-    with pytest.raises(ValueError, match="unknown action 'no_such_punch'"):
+    with pytest.raises(ValueError, match="no action 'no_such_punch'"):
         run_fight(distance=1.0, punch="no_such_punch", frames=5)
 
 

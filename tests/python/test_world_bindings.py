@@ -48,18 +48,23 @@ def test_a_small_push_is_absorbed_and_a_huge_one_makes_it_fall():
     w.events()
     w.apply_impulse(small, "chest", (0.0, 0.0, -15.0), point=(0.0, 0.1, 0.1))
     w.apply_impulse(huge, "chest", (0.0, 0.0, -300.0), point=(0.0, 0.1, 0.1))
-    peak = 0.0
+    peak, lowest, regimes = 0.0, np.inf, set()
     for _ in range(150):
         w.tick()
         peak = max(peak, np.abs(w.body_state(small).q).max())
+        lowest = min(lowest, w.root_transform(huge)[0][1])
+        regimes.add(w.diagnostics(huge)["regime"])
     kinds = [(e["kind"], e["character_id"]) for e in w.events()]
     assert ("impulse_received", small) in kinds and ("fall", huge) in kinds
     assert ("fall", small) not in kinds
     assert peak > 0.3  # the push shows (rad) ...
     assert np.abs(w.body_state(small).q).max() < 0.15  # ... and the still posture is regained
     assert w.diagnostics(small)["regime"] == "balanced"
-    assert w.diagnostics(huge)["fell"]
-    assert w.root_transform(huge)[0][1] < 0.5  # on the floor
+    # The huge push throws the other one down (its prepared fall, 3.5.2): on the floor, then,
+    # once at rest, its stand-up with the ground holding it (the lying regime).
+    assert ("reaction_started", huge) in kinds and ("fell", huge) in kinds
+    assert lowest < 0.3
+    assert "lying" in regimes
 
 
 def test_overlapping_characters_are_pushed_apart():

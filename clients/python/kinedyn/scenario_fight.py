@@ -22,7 +22,8 @@ import pathlib
 
 from kinedyn import jsonout
 from kinedyn.cli import CliError
-from kinedyn.paths import DATA_DIR, DEFAULT_MODEL
+from kinedyn.paths import DEFAULT_MODEL
+from kinedyn.world_scene import run_world_scene
 
 LEFT, RIGHT = 0, 1
 NAMES = {LEFT: "left", RIGHT: "right"}
@@ -45,7 +46,7 @@ def run_fight(distance=0.7, punch="jab", frames=90):
     if frames < 1:
         raise CliError(f"--frames must be >= 1 (got {frames})")
     model = core.Model.load(str(DEFAULT_MODEL))
-    run = core.run_reaction_scene(model, str(DATA_DIR), fight_figures(distance, punch), frames)
+    run = run_world_scene(fight_figures(distance, punch), frames)
     return model, run
 
 

@@ -23,7 +23,8 @@ import numpy as np
 
 from kinedyn import jsonout
 from kinedyn.cli import CliError
-from kinedyn.paths import DATA_DIR, DEFAULT_MODEL
+from kinedyn.paths import DEFAULT_MODEL
+from kinedyn.world_scene import run_world_scene
 
 SEQUENCE = ("step_forward", "still", "kick")
 
@@ -55,9 +56,7 @@ def run_transition(mode="blend", impulse_ns=10.0, impulse_frame=80, frames=240):
             f"--frames must be >= 1 and --impulse-frame in [0, frames) (got {frames}, {impulse_frame})"
         )
     model = core.Model.load(str(DEFAULT_MODEL))
-    run = core.run_reaction_scene(
-        model, str(DATA_DIR), [transition_figure(mode, impulse_ns, impulse_frame)], frames
-    )
+    run = run_world_scene([transition_figure(mode, impulse_ns, impulse_frame)], frames)
     return model, run
 
 

@@ -31,11 +31,20 @@ struct ReactionSettings {
   // step is handed to the synthesizer in BLEND mode with Tinit up to the landing, 3.5.1).
   // Not given in the dissertation; a quick human protective step takes about 0.3 s.
   double step_duration = 0.3;  // s
+  // 3.5.2: the stand-up starts once the fallen figure has come to rest: its pelvis slower than
+  // rest_speed and rest_rate and every joint slower than rest_joint_rate, or rest_timeout after
+  // its fall's action ended (a figure that keeps twitching gets up anyway).  Ours: the speeds
+  // of a body lying on the floor, and a second on the ground.
+  double rest_speed = 0.2;       // m/s
+  double rest_rate = 0.6;        // rad/s
+  double rest_joint_rate = 2.0;  // rad/s
+  double rest_timeout = 1.0;     // s
 };
 
 /// Throws kinedyn::Error naming the field unless every value is finite and in range
 /// (thresholds >= 0, step_speed_min < step_speed_max, kroot >= 0, kfoot > 0, Trecovery > 0,
-/// step_duration > 0).
+/// step_duration > 0,
+/// rest speeds and rest_timeout > 0).
 void validate(const ReactionSettings& settings);
 
 }  // namespace kinedyn

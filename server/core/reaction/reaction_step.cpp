@@ -23,7 +23,8 @@ const char* reaction_event_name(ReactionEventKind k) {
 ReactionWorkspace::ReactionWorkspace(const Model& model)
     : connective(model),
       upper_body(BodyState::standing(model)),
-      terminal(BodyState::standing(model)) {
+      terminal(BodyState::standing(model)),
+      kin(model) {
   const int n = model.dof_count();
   sample.q = Eigen::VectorXd::Zero(n);
   sample.qd = Eigen::VectorXd::Zero(n);
@@ -146,30 +147,101 @@ bool action_over(const ReactionCharacter& c) {
   return c.synth->current_id != c.progress->action_id || c.synth->current_finished;
 }
 
-void follow(const Model& model, const PreparedReactions* prepared,
-            const synth::SynthesizerOptions& o, const ReactionCharacter& c, ReactionOutput& out) {
+/// A fallen figure at rest: its root and joints hardly move (or it has lain long enough).
+bool at_rest(const ReactionSettings& s, const CharacterSimulation& sim, double down_time) {
+  if (down_time >= s.rest_timeout) return true;
+  const BodyState& b = sim.body;
+  const double qd = b.qd.size() ? b.qd.cwiseAbs().maxCoeff() : 0.0;
+  return glm::length(b.root_linear_velocity) < s.rest_speed &&
+         glm::length(b.root_angular_velocity) < s.rest_rate && qd < s.rest_joint_rate;
+}
+
+/// The midpoint of the feet's segment origins (world) in kinematics `k`.
+Vec3 feet_midpoint(const Model& model, const Kinematics& k) {
+  const int r = model.limbs[static_cast<int>(LimbId::RightLeg)].segments[2];
+  const int l = model.limbs[static_cast<int>(LimbId::LeftLeg)].segments[2];
+  return 0.5 * (k.origin[r] + k.origin[l]);
+}
+
+/// Moves the synthesizer's held target motion horizontally (yaw about +Y, then a translation)
+/// so that the blend places `stand_up` (3.4.2: its first root onto the target's root at the
+/// cut, by x, z and heading) with its feet where the figure's feet are and its heading the
+/// figure's: the figure has slid, rolled or been thrown away from where its fall was planned,
+/// and a stand-up "keeps the feet where they are".  Allocation-free except for the clip's
+/// rebuild (once per fall).
+void move_target_for_stand_up(const Model& model, synth::SynthesizerState& s,
+                              const synth::Action& stand_up, const BodyState& figure,
+                              ReactionWorkspace& ws) {
+  Clip& c = s.motion[s.active];
+  if (c.frame_count <= 0) return;
+  forward_kinematics(model, figure, ws.kin);
+  const Vec3 feet = feet_midpoint(model, ws.kin);
+  const double heading = synth::segment_heading(to_mat3(figure.root_orientation));
+  sample_clip(stand_up.clip, 0.0, ws.sample);
+  state_of(ws.sample, ws.terminal);
+  forward_kinematics(model, ws.terminal, ws.kin);
+  const Vec3 b_root = ws.terminal.root_position;
+  const double b_heading = synth::segment_heading(to_mat3(ws.terminal.root_orientation));
+  synth::Placement2D b;  // the stand-up's placement: its feet onto the figure's
+  b.yaw = heading - b_heading;
+  const Vec3 moved_feet = b.rotation() * feet_midpoint(model, ws.kin);
+  b.offset = Vec3(feet.x - moved_feet.x, 0.0, feet.z - moved_feet.z);
+  const Vec3 root_at_cut = b.apply(b_root);
+  const Vec3 end = c.root_position.back();
+  const double end_heading = synth::segment_heading(to_mat3(c.root_orientation.back()));
+  const synth::Placement2D p = synth::placement_onto(end, end_heading, root_at_cut, heading);
+  for (int i = 0; i < c.frame_count; ++i) {
+    c.root_position[i] = p.apply(c.root_position[i]);
+    c.root_orientation[i] = p.apply(c.root_orientation[i]);
+  }
+  build_clip(c);
+  s.placement.offset = p.apply(s.placement.offset);
+  s.placement.yaw += p.yaw;
+}
+
+void follow(const Model& model, const ReactionSettings& settings, const PreparedReactions* prepared,
+            const synth::SynthesizerOptions& o, double dt, const ReactionCharacter& c,
+            ReactionOutput& out) {
   ReactionState& st = *c.state;
   ReactionProgress& p = *c.progress;
-  if (st.active == ReactionKind::None || p.action_id == 0 || !action_over(c)) return;
+  if (st.active == ReactionKind::None || p.action_id == 0) return;
   const ReactionKind kind = st.active;
-  if (kind == ReactionKind::Fall && p.fall_phase == FallPhase::Falling) {
-    // Down: the stand-up from this fall's terminal posture (3.5.2).  The figure is on the
-    // ground, so its feet may support it again.
-    emit(out, ReactionEventKind::Fell, kind, fall_direction_name(p.fall), synth::RejectReason::None,
-         static_cast<int>(p.fall));
-    c.sim->fell = false;
-    if (prepared) {
-      const synth::SynthDecision d =
-          request_reactive(model, c, prepared->stand_up(p.fall), -1.0, false, o);
-      if (d.accepted) {
-        p.action_id = d.id;
-        p.fall_phase = FallPhase::StandingUp;
+  if (kind == ReactionKind::Fall && p.fall_phase == FallPhase::Down) {
+    p.down_time += dt;
+    if (!at_rest(settings, *c.sim, p.down_time)) return;
+    // At rest: the prepared stand-up of the side the figure lies on (its pelvis' front up: on
+    // its back).
+    const Vec3 front = to_mat3(c.sim->body.root_orientation) * Vec3(0.0, 0.0, 1.0);
+    const FallDirection side = front.y >= 0.0 ? FallDirection::Backward : FallDirection::Forward;
+    const std::shared_ptr<const synth::Action>& stand_up = prepared->stand_up(side);
+    move_target_for_stand_up(model, *c.synth, *stand_up, c.sim->body, *c.ws);
+    const synth::SynthDecision d = request_reactive(model, c, stand_up, -1.0, false, o);
+    if (d.accepted) {
+      p.action_id = d.id;
+      p.fall = side;
+      p.fall_phase = FallPhase::StandingUp;
+      c.sim->lying = true;
+      return;
+    }
+    emit(out, ReactionEventKind::Rejected, kind, "stand_up", d.reason);
+  } else {
+    if (!action_over(c)) return;
+    if (kind == ReactionKind::Fall && p.fall_phase == FallPhase::Falling) {
+      // Down (3.5.2): the figure lies as the simulator left it (a free body on the ground)
+      // until it has come to rest; then the stand-up (above).
+      emit(out, ReactionEventKind::Fell, kind, fall_direction_name(p.fall),
+           synth::RejectReason::None, static_cast<int>(p.fall));
+      if (prepared && prepared->stand_up_from_back && prepared->stand_up_from_front) {
+        p.fall_phase = FallPhase::Down;
+        p.down_time = 0.0;
         return;
       }
-      emit(out, ReactionEventKind::Rejected, kind, "stand_up", d.reason);
+      emit(out, ReactionEventKind::Rejected, kind, "stand_up", synth::RejectReason::UnknownAction);
+    } else {
+      // Recovered: the reaction's action has ended (a stand-up ends on the feet).
+      if (kind == ReactionKind::Fall) c.sim->fell = false;  // on its feet (lying: see the sim)
+      emit(out, ReactionEventKind::Recovered, kind, "");
     }
-  } else {
-    emit(out, ReactionEventKind::Recovered, kind, "");
   }
   c.synth->falling = false;
   p = ReactionProgress{};
@@ -182,7 +254,7 @@ void reaction_step(const Model& model, const ReactionSettings& settings,
                    const PreparedReactions* prepared, const synth::SynthesizerOptions& o, double dt,
                    const ReactionCharacter& c, ReactionOutput& out) {
   out.event_count = 0;
-  follow(model, prepared, o, c, out);
+  follow(model, settings, prepared, o, dt, c, out);
   ReactionDecision& d = out.decision;
   d = check_reactions(model, settings, *c.sim, *c.sim_ws, dt, *c.state);
   if (d.kind == ReactionKind::None) return;

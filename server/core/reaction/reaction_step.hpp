@@ -12,8 +12,14 @@
 //    touches the ground" (IMMEDIATE; if the blend rules of 3.4.2 refuse it, it is connected).
 //  * Falling (3.5.2): the prepared fall of the direction of the loss of balance, IMMEDIATE,
 //    the application's queued requests dropped and new ones refused while it runs (the
-//    synthesizer's `falling`).  When it ends the figure is down (Fell), and the stand-up from
-//    that fall's terminal posture follows; when that ends the figure has recovered.
+//    synthesizer's `falling`).  When it ends the figure is down (Fell).  Once it has come to
+//    rest (ReactionSettings rest speeds, or after rest_timeout), "the prepared stand-up action"
+//    follows: the one of the side it lies on (on its back: stand_up_from_back, else
+//    stand_up_from_front), placed where the figure lies (its feet where the figure's feet are:
+//    the stand-up keeps them there; the held target motion is moved first so that the blend
+//    places it so), with the simulator's Lying
+//    regime (the ground holds it at its lying contacts, CharacterSimulation::lying).  When the
+//    stand-up ends the figure stands again (`fell` cleared) and has recovered.
 //  * Recovery (3.5.3): a connective action from the current posture back to the current
 //    action's initial posture (synth::request_recovery).
 //
@@ -55,16 +61,18 @@ struct ReactionWorkspace {
   BodyState upper_body, terminal;
   Clip step_clip;
   synth::ConnectiveResult last_step;  // the last protective step's generation
+  Kinematics kin;                     // placing a stand-up by the feet
 };
 
 /// Which phase of a running fall the character is in.
-enum class FallPhase : unsigned char { None, Falling, StandingUp };
+enum class FallPhase : unsigned char { None, Falling, Down, StandingUp };
 
 /// What the reaction step follows between steps (per character).
 struct ReactionProgress {
   std::uint32_t action_id = 0;  // the synthesizer's id of the reaction's action
   FallPhase fall_phase = FallPhase::None;
   FallDirection fall = FallDirection::Backward;
+  double down_time = 0.0;  // s since the fall's action ended (Down)
 };
 
 struct ReactionCharacter {

@@ -19,6 +19,8 @@ const char* regime_name(SupportRegime r) {
       return "tipping";
     case SupportRegime::Unsupported:
       return "unsupported";
+    case SupportRegime::Lying:
+      return "lying";
   }
   return "?";
 }
@@ -177,7 +179,8 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
                    CharacterSimulation& sim, SimulationWorkspace& ws) {
   const double dt = settings.dt, t = sim.motion_time;
   forward_kinematics(model, sim.body, ws.kin);
-  if (!sim.fell) update_anchors(model, clip, t, ws.kin, sim.tracking);
+  const bool lying = sim.fell && sim.lying;
+  if (!sim.fell || lying) update_anchors(model, clip, t, ws.kin, sim.tracking);
 
   // Controller: tracking (2.4), then dynamic control (2.5).
   track_motion(model, sim.body, clip, t, sim.tracking, settings.tracking, ws.tracking, ws.acc);
@@ -185,7 +188,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
   std::array<bool, kLimbCount> supporting{};
   for (int li = 0; li < kLimbCount; ++li) supporting[li] = sim.tracking.anchors[li].active;
   DynamicControlOptions dyn_opt = settings.dynamic;
-  dyn_opt.enabled = settings.dynamic_control;
+  dyn_opt.enabled = settings.dynamic_control && !lying;  // no balance to judge while lying
   dynamic_control(model, sim.body, &sim.loads, supporting, dyn_opt, ws.dynamic, ws.acc,
                   ws.diagnostics);
   const Balance& balance = ws.dynamic.output_balance;
@@ -194,8 +197,18 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
   // A fallen figure stays a free body (lying, sliding, rolling on the collision stage's ground
   // contacts) whatever its feet touch: the balanced and tipping regimes model a figure standing
   // on its feet, not one lying on the ground with a foot down.
-  if (!balance.supported || sim.fell) {
+  if (lying) {
+    // Held by the ground at the lying contacts (see the header): the target motion is executed
+    // as given, feet on their anchors.
+    sim.regime = SupportRegime::Lying;
+    sim.tip_velocity = Vec3(0.0);
+    integrate_euler(ws.acc, dt, sim.body);
+    apply_joint_limits(model, sim.body);
+    keep_supporting_feet_in_reach(model, sim.tracking, sim.body, ws.kin);
+    hold_supporting_limbs(model, sim.tracking, sim.body, ws.kin);
+  } else if (!balance.supported || sim.fell) {
     sim.regime = SupportRegime::Unsupported;
+    if (!sim.fell) sim.lying = false;  // off the ground: the stand-up's stance is over
     for (auto& a : sim.tracking.anchors) a.active = false;
     // Substeps keep explicit integration of a fast tumble stable: no substep turns any part
     // by more than max_substep_rotation.
@@ -244,6 +257,8 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     const Vec3 up = to_mat3(sim.body.root_orientation) * Vec3(0.0, 1.0, 0.0);
     if (up.y < std::cos(settings.fall_tilt)) sim.fell = true;
   } else {
+    // On its feet (again): a figure that has landed or stood up is balanced until it tips.
+    if (sim.regime != SupportRegime::Tipping) sim.regime = SupportRegime::Balanced;
     if (!balance.balanced) {
       // Tipping about the MMP (Figure 2.3 (b)).
       if (sim.regime != SupportRegime::Tipping) {
@@ -262,6 +277,12 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     }
     integrate_euler(ws.acc, dt, sim.body);
     apply_joint_limits(model, sim.body);
+    // Stood up (lying still set, fell cleared): a pelvis rising higher than the planted legs
+    // reach stops there (the stand-up was placed on feet lying wider apart than its own, so
+    // its final pelvis is higher than this stance allows, and would pull the feet off the
+    // ground).  Otherwise a pelvis pushed out of reach is left to the legs' closest pose.
+    if (sim.lying && sim.body.root_linear_velocity.y > 0.0)
+      keep_supporting_feet_in_reach(model, sim.tracking, sim.body, ws.kin);
     hold_supporting_limbs(model, sim.tracking, sim.body, ws.kin);
     if (sim.regime == SupportRegime::Tipping) {
       const Vec3 r = sim.tip_velocity * dt;

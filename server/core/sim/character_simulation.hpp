@@ -14,6 +14,13 @@
 //  * Unsupported: nothing touches the ground.  The root moves as a free body: its acceleration
 //    from the six unactuated rows of the floating-base dynamics, H_rr a_r = −(H_rj θ̈ + b_r),
 //    given the controller's joint accelerations, each held to its strength (eq. 2.2).
+//  * Lying: a fallen figure playing its stand-up action (3.5.2, CharacterSimulation::lying).
+//    The ground holds it at its lying contacts (hips, hands, knees, feet), as supporting feet
+//    hold a standing figure: the tracking accelerations are integrated (Euler), supporting feet
+//    are held on their anchors, and the collision stage keeps the body out of the floor.  The
+//    balanced and tipping regimes cannot judge a figure that rests on more than its feet, and
+//    as a free body its muscles would only throw it about.  It ends when whoever set `lying`
+//    clears `fell` (the stand-up has ended on its feet).
 //
 // Ground contact of falling figures and collisions between figures are the collision stage's
 // (collision_pipeline.hpp), run after this step for all figures of a world.
@@ -26,7 +33,7 @@
 
 namespace kinedyn {
 
-enum class SupportRegime : unsigned char { Balanced, Tipping, Unsupported };
+enum class SupportRegime : unsigned char { Balanced, Tipping, Unsupported, Lying };
 const char* regime_name(SupportRegime r);
 
 struct SimulationSettings {
@@ -59,6 +66,11 @@ struct CharacterSimulation {
   // The support was lost (tipped past fall_angle, or knocked over past fall_tilt): the figure
   // is a free body until whoever plays its stand-up action clears this (3.5.2).
   bool fell = false;
+  // Set with `fell` by the reaction generator when the fallen figure starts its stand-up: the
+  // Lying regime until `fell` is cleared; then, standing on the feet the stand-up placed, the
+  // pelvis does not rise beyond their reach (keep_supporting_feet_in_reach) until the next
+  // action starts (the world's step clears it) or the figure leaves the ground.
+  bool lying = false;
   long velocity_bound_hits = 0;  // free-flight velocity bounds applied (SimulationSettings)
 };
 

@@ -12,4 +12,12 @@ namespace kinedyn {
 bool hold_supporting_limbs(const Model& model, const TrackingState& tracking, BodyState& state,
                            Kinematics& k);
 
+/// Legs cannot stretch: lowers the root (and stops its rise) until the hip of every supporting
+/// leg is within `reach` × the leg's length (thigh + shank) of its anchor, so that
+/// hold_supporting_limbs can keep the feet where they are.  A target motion whose pelvis is
+/// higher than the planted feet allow (a stand-up placed on feet that lie wider apart than its
+/// own) would otherwise pull the feet off the ground.  Returns how far it lowered the root (m).
+double keep_supporting_feet_in_reach(const Model& model, const TrackingState& tracking,
+                                     BodyState& state, Kinematics& k, double reach = 1.0);
+
 }  // namespace kinedyn

@@ -12,7 +12,9 @@
 
 #include "core/cloth/cloth_simulation.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "core/reaction/prepared_reactions.hpp"
 #include "core/sim/character_simulation.hpp"
+#include "core/world/character_reactions.hpp"
 #include "core/world/character_synth.hpp"
 #include "core/world/events.hpp"
 #include "core/world/placement.hpp"
@@ -104,10 +106,15 @@ struct Character {
   std::array<double, kHandCount> applied_hand_load{0.0, 0.0};
   bool fall_reported = false;
   std::uint64_t rejected_inputs = 0;  // impulses the simulator refused (never for checked ones)
-  // The motion synthesizer (3.4; null: none, requests are rejected) and its target motion's
-  // clock.  The simulator tracks synth_target(*this) from motion_time once it runs in the world.
+  // The motion synthesizer (3.4; null: none, requests are rejected, the simulator tracks
+  // `clip`) and its target motion's clock (a copy of sim.motion_time after each step: the
+  // simulator tracks synth_target(*this) from it).
   std::unique_ptr<CharacterSynth> synth;
   double motion_time = 0.0;
+  // The reaction generator (3.5; runs with the synthesizer, null: none) and the prepared falls
+  // and stand-ups of the character's model (3.5.2; null: falls are refused).
+  std::unique_ptr<CharacterReactions> reactions;
+  std::shared_ptr<const PreparedReactions> prepared;
 
   Character(CharacterId id, std::shared_ptr<const Model> model, std::shared_ptr<const Clip> clip);
 };

@@ -35,8 +35,10 @@ SpawnResult build_character(CharacterFactory& factory, CharacterId id,
                                               kDefaultAction + "' is missing from " +
                                               factory.clips.data_dir() + "/actions");
     // `still` holds one posture: tracked from its held end at once (character.hpp).
-    r.character = make_standing_character(id, std::move(model), std::move(clip), position, heading,
+    r.character = make_standing_character(id, model, std::move(clip), position, heading,
                                           std::move(cloth), garment, true);
+    r.character->reactions = std::make_unique<CharacterReactions>(*model);
+    r.character->prepared = factory.reactions.get(factory.clips, *model);
   } catch (const Error& e) {
     return fail(SpawnProblem::Internal, e.what());
   }

@@ -15,6 +15,9 @@ constexpr double kTimeEpsilon = 1e-9;
 // Where a held load sits in the hand's frame: at the palm (as the squat experiment of 2.6).
 const Vec3 kPalm(0.0, -0.08, 0.0);
 
+/// The motion the simulator tracks: the synthesizer's target motion (3.4), else the clip.
+const Clip& tracked(const Character& c) { return c.synth ? synth_target(c) : *c.clip; }
+
 void emit(const StepContext& ctx, Character& c, CharacterEvent e) {
   e.character = c.id;
   e.tick = ctx.tick;
@@ -42,7 +45,7 @@ void push(Character& c, int segment, const Vec3& point, const Vec3& world_impuls
   SimulationWorkspace& ws = c.ws;
   try {
     forward_kinematics(m, c.sim.body, ws.kin);
-    if (!c.sim.fell) update_anchors(m, *c.clip, c.sim.motion_time, ws.kin, c.sim.tracking);
+    if (!c.sim.fell) update_anchors(m, tracked(c), c.sim.motion_time, ws.kin, c.sim.tracking);
     apply_external_impulse(m, c.sim, segment, world_point(ws.kin, segment, point),
                            c.placement.vector_to_local(world_impulse), ws);
   } catch (const Error&) {
@@ -89,8 +92,8 @@ void place(Character& c) {
   compute_frame_pose(c);
 }
 
-/// The synthesizer (3.4): this tick's requests in arrival order, due transitions, events; its
-/// clock advances by dt and stops where the target motion holds (motion_clock_limit).
+/// The synthesizer (3.4): this tick's requests in arrival order, due transitions, events.  Its
+/// clock is the simulation's (sim.motion_time, in its target motion).
 void step_synth(const StepContext& ctx, Character& c) {
   constexpr int kMaxRequests =
       16;  // per character and tick; more are rejected by the synthesizer's queue
@@ -105,11 +108,9 @@ void step_synth(const StepContext& ctx, Character& c) {
         r.timing == Timing::Immediate ? synth::Timing::Immediate : synth::Timing::AfterCurrent;
     ++n;
   }
-  step_character_synth(*c.model, *c.synth, in.data(), n, c.motion_time, c.id, ctx.tick, c.events);
+  step_character_synth(*c.model, *c.synth, in.data(), n, c.sim.motion_time, c.id, ctx.tick,
+                       c.events);
   for (int i = 0; i < n; ++i) in[i].action.reset();
-  c.motion_time =
-      std::min(c.motion_time + ctx.dt, synth::motion_clock_limit(c.synth->state, c.synth->options));
-  publish_synth_snapshot(*c.synth, c.motion_time, ctx.tick);
 }
 
 }  // namespace
@@ -133,21 +134,42 @@ double hold_time(const Clip& clip) {
 }
 }  // namespace
 
-bool clip_finished(const Character& c) { return c.sim.motion_time >= hold_time(*c.clip); }
+bool clip_finished(const Character& c) {
+  if (c.synth) return c.synth->state.current_finished;
+  return c.sim.motion_time >= hold_time(*c.clip);
+}
 
 void step_character(const StepContext& ctx, Character& c) {
   update_hand_loads(c);
   apply_impulses(c);
   apply_forces(ctx, c);
-  // The synthesizer (3.4) takes this tick's requests; the simulator still tracks c.clip until
-  // it is switched to synth_target(c) (the synthesizer's clock is c.motion_time).
   c.record.action_requests += c.inputs.action_requests.size();
-  if (c.synth) step_synth(ctx, c);
+  if (c.synth) {
+    const size_t before = c.events.size();
+    step_synth(ctx, c);
+    // Standing again after a stand-up (CharacterSimulation::lying): over with the next action.
+    for (size_t i = before; i < c.events.size() && c.sim.lying && !c.sim.fell; ++i)
+      if (c.events[i].kind == EventKind::ActionStarted) c.sim.lying = false;
+  }
   c.inputs.action_requests.clear();
 
   const bool fell_before = c.sim.fell;
-  simulate_step(*c.model, *c.clip, *ctx.simulation, c.sim, c.ws);
-  c.sim.motion_time = std::min(c.sim.motion_time, hold_time(*c.clip));
+  simulate_step(*c.model, tracked(c), *ctx.simulation, c.sim, c.ws);
+  if (c.synth) {
+    // The target motion's clock stops where it holds its final posture (motion_clock_limit:
+    // kSynthHoldHorizon before its end with nothing queued, for the reason of kHoldHorizon).
+    c.sim.motion_time =
+        std::min(c.sim.motion_time, synth::motion_clock_limit(c.synth->state, c.synth->options));
+    // The reaction generator (3.5) after dynamic control and the simulator; a reaction it
+    // starts changes the target motion from the next step on.
+    if (c.reactions)
+      step_character_reactions(*c.model, c.prepared.get(), ctx.dt, c.sim, c.ws, *c.synth,
+                               *c.reactions, c.id, ctx.tick, c.events);
+    c.motion_time = c.sim.motion_time;
+    publish_synth_snapshot(*c.synth, c.motion_time, ctx.tick);
+  } else {
+    c.sim.motion_time = std::min(c.sim.motion_time, hold_time(*c.clip));
+  }
   if (c.sim.fell && !fell_before && !c.fall_reported) {
     CharacterEvent e;
     e.kind = EventKind::Fall;
@@ -156,6 +178,7 @@ void step_character(const StepContext& ctx, Character& c) {
     emit(ctx, c, e);
     c.fall_reported = true;
   }
+  if (!c.sim.fell) c.fall_reported = false;  // up again: a later loss of support is a new fall
   place(c);
 }
 

@@ -14,12 +14,18 @@
 //     dynamics only judge it), so a force there would shift the ZMP but never push.  As
 //     impulses, a force changes the momentum by ∫F dt through H⁻¹Jᵀ in every regime, exactly
 //     as a sequence of short pushes, and the controller reacts on the next step;
-//  4. simulate_step along the tracked clip (tracking, dynamic control, simulator regimes).
-//     The clip's clock stops kHoldHorizon before its end: from there the target is the final
+//  4. the synthesizer (3.4, character_synth.hpp): this tick's action requests in arrival order,
+//     due transitions; then simulate_step along its target motion (tracking, dynamic control,
+//     simulator regimes) from sim.motion_time, the synthesizer's clock.  A character without a
+//     synthesizer tracks its clip.  The clock stops kHoldHorizon before the motion's end when
+//     nothing is queued (synth::motion_clock_limit): from there the target is the final
 //     posture (for every coordinate moving monotonically to it), at a fixed horizon.  Letting
 //     the clock run to the end instead would shrink the Ferguson curve's horizon T (eq. 2.6) to
 //     one step, whose gains (6/T², 4/T) are not stable under Euler integration: a standing
 //     figure with any residual error would blow up.  clip_finished() says when it has stopped;
+//     then the reaction generator (3.5, character_reactions.hpp), which may hand the
+//     synthesizer a protective step, a fall or a recovery, and the synthesizer's snapshot for
+//     request threads;
 //  5. events (a FALL when the support is lost), the world state (sim.body placed), its forward
 //     kinematics and the frame pose.
 //
@@ -33,7 +39,8 @@ namespace kinedyn::world {
 /// tip over from smaller pushes, 2 s one the figure drifts under small pushes).
 inline constexpr double kHoldHorizon = 0.5;
 
-/// Whether the character's clip has played to its held end.
+/// Whether the character's current action (its clip without a synthesizer) has played to its
+/// held end.
 bool clip_finished(const Character& character);
 
 struct StepContext {

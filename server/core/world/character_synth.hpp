@@ -48,9 +48,10 @@ class SynthSnapshotCell {
   SynthSnapshot snapshot_;
 };
 
-/// With nothing queued, the target motion's clock stops this long before its end (the world's
-/// tracking holds the final posture at a fixed horizon: core/world/character_step.hpp).
-inline constexpr double kSynthHoldHorizon = 0.5;
+/// With nothing queued, the target motion's clock stops this long before its end: 0, the clock
+/// runs to the end and the world's tracking holds the final posture at a fixed horizon
+/// (world_settings.hpp, kEndHorizon).
+inline constexpr double kSynthHoldHorizon = 0.0;
 
 struct CharacterSynth {
   /// Starts `first` (the still posture) at motion time 0.  Throws kinedyn::Error when it does

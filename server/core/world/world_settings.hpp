@@ -7,13 +7,27 @@
 
 namespace kinedyn::world {
 
+/// The world's controller: SimulationSettings' defaults, except that a target at the end of the
+/// tracked motion is approached at a horizon of at least kEndHorizon (tracking_control.hpp,
+/// end_horizon): an action's final posture is then held as a spring-damper 6/T² = 24 s⁻²,
+/// 4/T = 8 s⁻¹ (shorter horizons track stiffer and tip over from smaller pushes, a 2 s one
+/// lets the figure drift under small pushes), while the clock runs to the action's end (a clock
+/// stopped earlier leaves coordinates still moving there with their next target one step
+/// ahead, gains 6/dt², which Euler integration cannot hold: a punch tipped its own figure).
+inline constexpr double kEndHorizon = 0.5;
+inline SimulationSettings world_simulation_settings() {
+  SimulationSettings s;
+  s.tracking.end_horizon = kEndHorizon;
+  return s;
+}
+
 struct WorldSettings {
   double tick_hz = 30.0;              // the fixed tick rate; dt = 1 / tick_hz (DESIGN.md)
   int max_characters = 1000;          // characters alive or queued to spawn
   double half_extent = 64.0;          // m: characters spawn within |x|, |z| <= half_extent
   int max_commands_per_tick = 16384;  // queued commands one tick applies (more: refused)
   // The controller and simulator of every character (its dt is the world's, set by the world).
-  SimulationSettings simulation;
+  SimulationSettings simulation = world_simulation_settings();
   CollisionSettings collision;  // the collision stage between characters and with the ground
 
   double dt() const { return 1.0 / tick_hz; }
