@@ -22,7 +22,7 @@ APT_PACKAGES := cmake ninja-build g++ pkg-config libglm-dev libeigen3-dev libgte
                 protobuf-compiler-grpc nlohmann-json3-dev python3-venv python3-dev ccache
 
 .PHONY: all deps venv configure build test test-cpp test-python test-asan bench bench-compare \
-        demo run lint format clean help
+        demo run lint format clean help web
 
 all: build
 
@@ -32,6 +32,7 @@ help:
 	@echo "make test-asan    C++ tests under AddressSanitizer + UBSan"
 	@echo "make bench        Google Benchmark binaries, JSON under $(BUILD)/bench/"
 	@echo "make bench-compare  ours vs Pinocchio (rnea, crba)"
+	@echo "make web          build the live viewer's page (clients/web/dist) for kinedyn view"
 	@echo "make run          the animation server on 127.0.0.1:50051 (SERVER_ARGS=... for more flags)"
 	@echo "make lint / format  clang-format + ruff"
 
@@ -76,7 +77,7 @@ build: $(BUILD)/build.ninja
 # ---- tests -------------------------------------------------------------------------------
 # The C++ tests run a second time under ASan + UBSan (ASAN=0 skips that pass).
 ASAN         ?= 1
-test: build
+test: build web .stamp/chromium
 	@$(MAKE) --no-print-directory test-cpp test-python $(if $(filter 1,$(ASAN)),test-asan)
 
 test-cpp:
@@ -93,6 +94,36 @@ test-asan: $(ASAN_BUILD)/build.ninja
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
 	@cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) $(CTEST_ARGS)
+
+# ---- the live viewer (kinedyn view): clients/web built with npm + vite -------------------
+# node and npm come with the machine (Debian's nodejs + npm are installed when root if absent);
+# Chromium (Debian's) is for the viewer's browser test, which is skipped only when it is absent.
+WEB          := clients/web
+WEB_SOURCES  := $(WEB)/index.html $(WEB)/vite.config.js $(wildcard $(WEB)/src/*)
+
+.stamp/node: | .stamp
+	@command -v npm >/dev/null || { \
+	  if [ "$$(id -u)" = 0 ]; then echo "[deps] installing nodejs npm"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq nodejs npm >/dev/null || exit 1; \
+	  else echo "[deps] npm is missing; run:"; echo "  sudo apt-get install -y nodejs npm"; exit 1; fi; }
+	@touch $@
+
+$(WEB)/node_modules/.installed: $(WEB)/package.json $(WEB)/package-lock.json .stamp/node
+	@echo "[web] npm ci"
+	@cd $(WEB) && npm ci --no-audit --no-fund --loglevel=error
+	@touch $@
+
+$(WEB)/dist/index.html: $(WEB)/node_modules/.installed $(WEB_SOURCES)
+	@echo "[web] vite build"
+	@cd $(WEB) && npx vite build --logLevel warn
+
+web: $(WEB)/dist/index.html
+
+.stamp/chromium: | .stamp
+	@if [ -x /usr/bin/chromium ]; then touch $@; \
+	elif [ "$$(id -u)" = 0 ]; then echo "[deps] installing chromium (the viewer's browser test)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null && touch $@; \
+	else echo "[deps] no chromium: the viewer's browser test will be skipped (sudo apt-get install -y chromium)"; fi
 
 # ---- benchmarks --------------------------------------------------------------------------
 bench: build

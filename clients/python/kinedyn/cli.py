@@ -19,6 +19,7 @@ COMMAND_MODULES = [
     "kinedyn.cli_fight",
     "kinedyn.cli_loadtest",
     "kinedyn.cli_actions",
+    "kinedyn.cli_view",
 ]
 
 

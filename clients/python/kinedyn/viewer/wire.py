@@ -1,0 +1,224 @@
+"""The relay's messages to the browser (clients/web/src/wire.js reads them).
+
+A frame from the server (frames.proto) becomes one binary WebSocket message, built once and
+sent to every tab:
+
+    uint32 LE  H, the length of the header
+    H bytes    the header, UTF-8 JSON, space-padded so that 4 + H is a multiple of 4
+    blob       little-endian float32 / uint32 arrays the header points into (byte offsets)
+
+The relay does the kinematics (kinedyn.client.skeleton's chain of joint rotations), so the page
+gets every segment's world transform and only interpolates:
+
+    header = {"type": "frame", "world", "tick", "time", "relay_ms" (wall clock when the relay
+              got it, ms since the epoch), "dropped" (frames the relay's subscription lost),
+              "chars":    [{"id", "model", "seg": offset of S × 7 float32 (x, y, z, qx, qy, qz, qw)}],
+              "garments": [{"id", "name", "n" vertices, "pos", "nrm" offsets of n × 3 float32,
+                            "idx" offset of 3·ntri uint32 or -1 (unchanged), "ntri", "topo"}],
+              "diag":     [{"id", "com", "zmp" | null, "mmp" | null, "inside" | null,
+                            "poly" [[x, z], ...], "passive", "arms", "back", "pelvis", "regime",
+                            "fell", "max_ratio", "stress": offset of S × 4 float32: the joint's
+                            stress torque (eq. 2.9) as a world vector, N·m, and the largest
+                            |τ| / available torque (eq. 2.2) of its DOFs}],
+              "events":   [Event.to_json()]}
+
+Text messages are JSON: {"type": "hello" | "stats" | "reply" | "owned" | "models" ...}.
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+import time
+
+import numpy as np
+
+from kinedyn.client.skeleton import Skeleton, quaternion_matrices
+
+AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+class ModelInfo:
+    """A body model as the relay needs it: the skeleton and each DOF's segment and axis."""
+
+    def __init__(self, path):
+        self.skeleton = Skeleton.load(path)
+        model = json.loads(open(path).read())
+        self.dof_segment = []
+        self.dof_axis = []
+        for i, seg in enumerate(model["segments"]):
+            for dof in seg.get("dofs", []):
+                self.dof_segment.append(i)
+                self.dof_axis.append(AXES[dof["axis"]])
+        self.dof_segment = np.array(self.dof_segment, dtype=np.int64)
+        self.dof_axis = np.array(self.dof_axis, dtype=np.float64).reshape(-1, 3)
+
+    def to_json(self) -> dict:
+        s = self.skeleton
+        return {
+            "name": s.name,
+            "segments": [
+                {
+                    "name": s.segment_names[i],
+                    "parent": int(s.parents[i]),
+                    "p0": s.capsules[i, 0].tolist(),
+                    "p1": s.capsules[i, 1].tolist(),
+                    "radius": float(s.radii[i]),
+                }
+                for i in range(s.segment_count)
+            ],
+        }
+
+
+def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton products of (..., 4) quaternions (w, x, y, z)."""
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
+
+
+def segment_world_transforms(skeleton: Skeleton, positions: np.ndarray, rotations: np.ndarray):
+    """(N, 3) root positions and (N, S, 4) joint rotations → (N, S, 4) world quaternions
+    (w, x, y, z) and (N, S, 3) segment origins, the chain of skeleton.py for N characters."""
+    n, s = rotations.shape[:2]
+    if s != skeleton.segment_count:
+        raise ValueError(f"pose has {s} rotations, model '{skeleton.name}' {skeleton.segment_count} segments")
+    q = np.empty((n, s, 4))
+    o = np.empty((n, s, 3))
+    q[:, 0], o[:, 0] = rotations[:, 0], positions
+    for i in range(1, s):
+        p = skeleton.parents[i]
+        q[:, i] = quat_mul(q[:, p], rotations[:, i])
+        o[:, i] = o[:, p] + np.einsum("nij,j->ni", quaternion_matrices(q[:, p]), skeleton.offsets[i])
+    return q, o
+
+
+class _Blob:
+    def __init__(self):
+        self.parts = []
+        self.size = 0
+
+    def add(self, array: np.ndarray, dtype: str) -> int:
+        data = np.ascontiguousarray(array, dtype=dtype).tobytes()
+        offset = self.size
+        self.parts.append(data)
+        self.size += len(data)
+        return offset
+
+
+def _vec(v) -> list | None:
+    return None if v is None else [round(float(x), 5) for x in v]
+
+
+def pack(header: dict, blob: bytes = b"") -> bytes:
+    """The binary message: length-prefixed JSON header padded to 4 bytes, then the blob."""
+    text = json.dumps(header, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 4)
+    return struct.pack("<I", len(text)) + text + blob
+
+
+def unpack(message: bytes) -> tuple[dict, bytes]:
+    """pack's inverse (for tests and tools)."""
+    (h,) = struct.unpack_from("<I", message)
+    return json.loads(message[4 : 4 + h]), message[4 + h :]
+
+
+def encode_frame(frame, message, models: dict, model_for, relay_ms: float | None = None) -> bytes:
+    """A kinedyn.client Frame (and the kinedyn.v1.Frame `message` it came from, for the garments'
+    triangles, sent only when they change) → the binary message.  `models`: name → ModelInfo;
+    `model_for(name)` loads one not yet known."""
+    blob = _Blob()
+    chars = []
+    segs_of = {}  # character id → (model, world quaternions (S, 4), origins (S, 3))
+    for name, p in frame.poses.items():
+        if len(p.ids) == 0:
+            continue
+        info = models.get(name) or model_for(name)
+        q, o = segment_world_transforms(info.skeleton, p.positions, p.rotations)
+        for k, cid in enumerate(p.ids.tolist()):
+            rec = np.concatenate([o[k], q[k][:, [1, 2, 3, 0]]], axis=1)  # x y z qx qy qz qw
+            chars.append({"id": cid, "model": name, "seg": blob.add(rec, "<f4")})
+            segs_of[cid] = (info, q[k])
+    garments = []
+    for g, raw in zip(frame.garments, message.garments):
+        entry = {
+            "id": g.character_id,
+            "name": g.garment,
+            "n": int(len(g.positions)),
+            "pos": blob.add(g.positions, "<f4"),
+            "nrm": blob.add(g.normals, "<f4"),
+            "idx": -1,
+            "ntri": 0,
+            "topo": g.topology_version,
+        }
+        if raw.indices:
+            tris = np.frombuffer(raw.indices, dtype="<u4")
+            entry["idx"] = blob.add(tris, "<u4")
+            entry["ntri"] = len(tris) // 3
+        garments.append(entry)
+    diag = []
+    for d in frame.diagnostics:
+        m = d.message
+        poly = (
+            np.frombuffer(m.support_polygon, dtype="<f4").reshape(-1, 2)
+            if m.support_polygon
+            else np.zeros((0, 2))
+        )
+        entry = {
+            "id": d.character_id,
+            "com": _vec(d.center_of_mass),
+            "zmp": _vec(d.zmp),
+            "mmp": _vec([m.mmp.x, m.mmp.y, m.mmp.z]) if m.HasField("mmp") else None,
+            "inside": d.zmp_inside_support,
+            "poly": [[round(float(x), 4), round(float(z), 4)] for x, z in poly],
+            "passive": m.passive_control,
+            "arms": m.arms_control,
+            "back": m.back_control,
+            "pelvis": m.pelvis_control,
+            "regime": m.regime,
+            "fell": m.fell,
+            "max_ratio": round(m.max_stress_ratio, 4),
+        }
+        if d.character_id in segs_of and len(d.joint_stress):
+            info, q = segs_of[d.character_id]
+            ratio = np.frombuffer(m.stress_ratio, dtype="<f4")
+            entry["stress"] = blob.add(joint_stress_vectors(info, q, d.joint_stress, ratio), "<f4")
+        diag.append(entry)
+    header = {
+        "type": "frame",
+        "world": frame.world_id,
+        "tick": frame.tick,
+        "time": frame.time,
+        "relay_ms": time.time() * 1000.0 if relay_ms is None else relay_ms,
+        "dropped": frame.frames_dropped,
+        "chars": chars,
+        "garments": garments,
+        "diag": diag,
+        "events": [e.to_json() for e in frame.events],
+    }
+    return pack(header, b"".join(blob.parts))
+
+
+def joint_stress_vectors(info: ModelInfo, world_q: np.ndarray, stress, ratio) -> np.ndarray:
+    """(S, 4): per segment the stress torque of its joint's DOFs as a world vector (each DOF's
+    τ_stress, eq. 2.9, along its axis in the segment's frame; the Euler sequence's intermediate
+    rotations are neglected: a drawing, not a measurement) and the largest stress ratio."""
+    s = info.skeleton.segment_count
+    stress = np.asarray(stress, dtype=np.float64)
+    ratio = np.asarray(ratio, dtype=np.float64) if len(ratio) else np.zeros_like(stress)
+    out = np.zeros((s, 4))
+    if len(stress) != len(info.dof_segment):
+        return out  # a model whose DOFs the relay does not know: no arrows
+    mats = quaternion_matrices(world_q)  # (S, 3, 3)
+    world_axes = np.einsum("dij,dj->di", mats[info.dof_segment], info.dof_axis)
+    np.add.at(out[:, :3], info.dof_segment, world_axes * stress[:, None])
+    np.maximum.at(out[:, 3], info.dof_segment, np.minimum(ratio, 1e3))
+    return out

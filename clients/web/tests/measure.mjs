@@ -1,0 +1,40 @@
+// Measures the page in headless Chromium: frames shown per second, relay → page and relay →
+// screen latency, late renders.  node tests/measure.mjs URL SECONDS [SCREENSHOT.png]
+// (tools/viewer_measure.py runs it against a world of characters in skirts.)
+import { chromium } from 'playwright-core';
+
+const [url, seconds = '10', shot] = process.argv.slice(2);
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--disable-quic',
+    '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+});
+try {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 720 } });
+  await page.goto(url);
+  await page.waitForFunction(() => window.kinedyn && window.kinedyn.state.frames > 10, null, { timeout: 20000 });
+  await page.waitForTimeout(1000);
+  const start = await page.evaluate(() => ({ r: window.kinedyn.state.rendered, f: window.kinedyn.state.frames,
+    s: window.kinedyn.buffer.starved, t: performance.now(), b: window.kinedyn.state.bytes }));
+  await page.waitForTimeout(Number(seconds) * 1000);
+  const end = await page.evaluate(() => {
+    const s = window.kinedyn.state;
+    const sorted = (a) => [...a].sort((x, y) => x - y);
+    const q = (a, p) => { const v = sorted(a); return v[Math.min(v.length - 1, Math.floor(p * v.length))]; };
+    return { r: s.rendered, f: s.frames, s: window.kinedyn.buffer.starved, t: performance.now(), b: s.bytes,
+      arrival_p50: q(s.arrivalMs, 0.5), arrival_p99: q(s.arrivalMs, 0.99),
+      display_p50: q(s.displayMs, 0.5), display_p99: q(s.displayMs, 0.99),
+      characters: window.kinedyn.scene.characters.size, garments: window.kinedyn.scene.garments.size,
+      triangles: [...window.kinedyn.scene.garments.values()].reduce((n, g) => n + (g.geometry.index ? g.geometry.index.count / 3 : 0), 0) };
+  });
+  const dt = (end.t - start.t) / 1000;
+  if (shot) await page.screenshot({ path: shot });
+  console.log(JSON.stringify({
+    seconds: dt, fps: (end.r - start.r) / dt, frames_per_s: (end.f - start.f) / dt,
+    late_renders: end.s - start.s, kib_per_s: (end.b - start.b) / 1024 / dt,
+    arrival_ms: { p50: end.arrival_p50, p99: end.arrival_p99 }, display_ms: { p50: end.display_p50, p99: end.display_p99 },
+    characters: end.characters, garments: end.garments, garment_triangles: end.triangles,
+  }));
+} finally {
+  await browser.close();
+}
