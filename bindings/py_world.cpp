@@ -115,7 +115,7 @@ struct PyWorld {
     const auto lib = libraries.for_model(model)->current();
     if (auto still = lib->find("still")) {
       r.character->synth = std::make_unique<CharacterSynth>(*model, still, lib->longest_action());
-      publish_synth_snapshot(*r.character->synth, 0.0, 0);
+      publish_synth_snapshot(*r.character->synth, 0.0, 0, 0);
       cells[next_id] = r.character->synth->cell;
     }
     submit(SpawnCommand{std::move(r.character)});
@@ -171,8 +171,13 @@ struct PyWorld {
     out["accepted"] = p.accepted;
     out["reason"] = p.reason;
     if (p.accepted) {
-      req.resolved = std::move(resolved);
+      req.resolved = resolved;
       const Tick t = submit(ActionRequestCommand{id, req});
+      cell->second->record_accepted(
+          std::move(resolved),
+          req.transition == Transition::Connect ? synth::Transition::Connect
+                                                : synth::Transition::Blend,
+          req.timing == Timing::Immediate ? synth::Timing::Immediate : synth::Timing::AfterCurrent);
       out["start_tick"] = std::max(p.start_tick, t);
     }
     return out;

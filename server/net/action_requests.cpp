@@ -182,12 +182,15 @@ grpc::Status request_action(ServerState& st, const Session& session,
     resp.set_reason(p.reason);
     return grpc::Status::OK;  // a rejection is a normal reply (animation.proto)
   }
-  request.resolved = std::move(action);
+  request.resolved = action;
   world::Tick tick = 0;
   if (grpc::Status s = submit_locked(
           *w, world::ActionRequestCommand{req.character_id(), std::move(request)}, tick);
       !s.ok())
     return s;
+  // The next request's prediction sees this one before the tick applies it (under st.mutex,
+  // so the order is the submission order).
+  c->synth->record_accepted(std::move(action), transition, timing);
   resp.set_start_tick(std::max(p.start_tick, tick));
   return grpc::Status::OK;
 }

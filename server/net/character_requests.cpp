@@ -64,7 +64,7 @@ grpc::Status spawn(ServerState& st, const Session& session, const v1::SpawnReque
     const auto lib = st.action_libraries.for_model(model)->current();
     if (auto still = lib->find("still")) {
       synth = std::make_unique<world::CharacterSynth>(*model, still, lib->longest_action());
-      world::publish_synth_snapshot(*synth, 0.0, 0);
+      world::publish_synth_snapshot(*synth, 0.0, 0, 0);
     }
   } catch (const Error& e) {
     log(LogLevel::Warn, "no_synthesizer", {{"model", model->name}, {"reason", e.what()}});

@@ -21,6 +21,7 @@ struct Fixture {
   Tick tick = 0;
   std::vector<CharacterEvent> events;
   std::vector<SynthRequestInput> pending;
+  std::uint64_t applied = 0;  // requests the ticks have applied
 
   std::shared_ptr<const synth::Action> act(const char* name) {
     std::string problem;
@@ -33,16 +34,20 @@ struct Fixture {
     ++tick;
     step_character_synth(*model, cs, pending.data(), static_cast<int>(pending.size()), m, 1, tick,
                          events);
+    applied += pending.size();
     pending.clear();
     m = std::min(m + kDt, synth::target_motion(cs.state).t_total);
-    publish_synth_snapshot(cs, m, tick);
+    publish_synth_snapshot(cs, m, tick, applied);
   }
   ActionPrediction ask(const char* name, synth::Transition t,
                        synth::Timing timing = synth::Timing::AfterCurrent) {
     const auto a = act(name);
     const ActionPrediction p =
         predict_action_request(cs.cell->read(), *model, *a, t, timing, tick + 1, kDt);
-    if (p.accepted) pending.push_back({a, t, timing});
+    if (p.accepted) {
+      pending.push_back({a, t, timing});
+      cs.cell->record_accepted(a, t, timing);
+    }
     return p;
   }
   Tick started(const std::string& name) const {
@@ -66,6 +71,32 @@ TEST(CharacterSynth, PredictedStartTicksAreWhereActionsStart) {
   // tick (the step's last frame).
   EXPECT_NEAR(static_cast<double>(f.started("kick")), static_cast<double>(b.start_tick), 1.0);
   for (const auto& e : f.events) EXPECT_NE(e.kind, EventKind::ActionRejected);
+}
+
+// Requests faster than the tick: each prediction sees those accepted before it, so a burst
+// fills the queue of four and the fifth is rejected at once (not accepted, then rejected as an
+// event), and a chain's start ticks add up.
+TEST(CharacterSynth, ABurstOfRequestsIsJudgedInOrder) {
+  Fixture f;
+  f.step();
+  std::vector<Tick> predicted;
+  for (int i = 0; i < 4; ++i) {
+    const ActionPrediction p = f.ask("squat", synth::Transition::Blend);
+    ASSERT_TRUE(p.accepted) << i << ": " << p.reason;
+    predicted.push_back(p.start_tick);
+  }
+  const ActionPrediction fifth = f.ask("squat", synth::Transition::Blend);
+  EXPECT_FALSE(fifth.accepted);
+  EXPECT_EQ(fifth.reason.rfind("queue_full: 4 requests", 0), 0u) << fifth.reason;
+  // Each squat (3 s, Tterm 0.3 s) blends in where the one before it enters its terminal phase.
+  for (int i = 1; i < 4; ++i) EXPECT_GT(predicted[i], predicted[i - 1] + 60) << i;
+  // Once the tick has applied them the snapshot alone says the same: still full.
+  f.step();
+  EXPECT_FALSE(f.ask("squat", synth::Transition::Blend).accepted);
+  for (int i = 0; i < 4 * 95 && f.started("squat") == 0; ++i) f.step();
+  EXPECT_NEAR(static_cast<double>(f.started("squat")), static_cast<double>(predicted[0]), 1.0);
+  // No request the prediction accepted was rejected by the tick.
+  for (const auto& e : f.events) EXPECT_NE(e.kind, EventKind::ActionRejected) << e.detail;
 }
 
 TEST(CharacterSynth, RejectionsCarryTheReasonCode) {

@@ -335,8 +335,8 @@ def request(client, cid, action, transition, timing):
 def test_request_action_is_judged_by_the_synthesizer(client):
     """Every character starts in the still posture; the synthesizer's rules (3.4.2, 3.4.3) judge
     a request at once from the state its last tick published, with the tick it starts at, and
-    ACTION_STARTED follows at that tick.  (Requests are sent a frame apart: a prediction sees
-    the requests that earlier ticks have applied.)"""
+    ACTION_STARTED follows at that tick.  A prediction also sees the requests accepted before it
+    that the tick has not applied yet."""
     w = client.world()
     cid = client.spawn(w).character_id
     frames = client.stream(w, common_pb2.POSE_ENCODING_NONE)
@@ -359,12 +359,11 @@ def test_request_action_is_judged_by_the_synthesizer(client):
     assert resp.accepted and abs(resp.start_tick - started - 81) <= 1, (resp, started)
     # The queue behind the current action holds four: the fifth is a normal rejection with a
     # machine-readable reason.
+    # Sent back to back, faster than the tick: each prediction sees the ones accepted before it.
     for _ in range(3):
-        next_frame()
         assert request(
             client, cid, "squat", common_pb2.TRANSITION_CONNECT, common_pb2.TIMING_AFTER_CURRENT
         ).accepted
-    next_frame()
     resp = request(client, cid, "squat", common_pb2.TRANSITION_BLEND, common_pb2.TIMING_AFTER_CURRENT)
     assert not resp.accepted and resp.reason.startswith("queue_full: "), resp.reason
     starts = [(e.action, e.tick) for e in events if e.kind == frames_pb2.EVENT_KIND_ACTION_STARTED]

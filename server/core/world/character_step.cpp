@@ -109,7 +109,7 @@ void step_synth(const StepContext& ctx, Character& c) {
   for (int i = 0; i < n; ++i) in[i].action.reset();
   c.motion_time =
       std::min(c.motion_time + ctx.dt, synth::motion_clock_limit(c.synth->state, c.synth->options));
-  publish_synth_snapshot(*c.synth, c.motion_time, ctx.tick);
+  publish_synth_snapshot(*c.synth, c.motion_time, ctx.tick, c.record.action_requests);
 }
 
 }  // namespace

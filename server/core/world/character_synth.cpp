@@ -99,7 +99,8 @@ void step_character_synth(const Model& model, CharacterSynth& cs, const SynthReq
   synth::clear_events(s);
 }
 
-void publish_synth_snapshot(CharacterSynth& cs, double motion_time, Tick tick) {
+void publish_synth_snapshot(CharacterSynth& cs, double motion_time, Tick tick,
+                            std::uint64_t requests_applied) {
   const synth::SynthesizerState& s = cs.state;
   SynthSnapshot snap;
   snap.current = s.current;
@@ -129,7 +130,50 @@ void publish_synth_snapshot(CharacterSynth& cs, double motion_time, Tick tick) {
     snap.planned_term = snap.planned_last->clip.t_term;
   }
   snap.until_planned_end = std::max(0.0, until);
-  cs.cell->publish(snap);
+  cs.cell->publish(snap, requests_applied);
+}
+
+void fold_accepted_request(SynthSnapshot& s, std::shared_ptr<const synth::Action> action,
+                           synth::Transition transition, synth::Timing timing) {
+  const Clip& clip = action->clip;
+  const synth::PartConstraints end = synth::constraints_at(clip, clip.t_total);
+  if (timing == synth::Timing::Immediate) {
+    // The current action is terminated and the queue with it (3.4.1); the new one plays now.
+    s.now = synth::constraints_at(clip, 0.0);
+    s.queue_size = 0;
+    s.until_planned_end = clip.t_total;
+    s.current = action;
+  } else {
+    s.queue_size += 1;
+    s.until_planned_end +=
+        clip.t_total - (transition == synth::Transition::Blend ? s.planned_term : 0.0);
+  }
+  s.planned_end = end;
+  s.planned_term = std::min(clip.t_term, clip.t_total);
+  s.planned_last = std::move(action);
+}
+
+void SynthSnapshotCell::publish(const SynthSnapshot& s, std::uint64_t requests_applied) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  snapshot_ = s;
+  applied_ = requests_applied;
+  std::erase_if(pending_, [&](const Pending& p) { return p.ordinal < applied_; });
+}
+
+SynthSnapshot SynthSnapshotCell::read() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  SynthSnapshot s = snapshot_;
+  for (const Pending& p : pending_)
+    if (p.ordinal >= applied_) fold_accepted_request(s, p.action, p.transition, p.timing);
+  return s;
+}
+
+void SynthSnapshotCell::record_accepted(std::shared_ptr<const synth::Action> action,
+                                        synth::Transition transition, synth::Timing timing) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const std::uint64_t ordinal = submitted_++;
+  if (ordinal >= applied_)
+    pending_.push_back(Pending{ordinal, std::move(action), transition, timing});
 }
 
 }  // namespace kinedyn::world

@@ -8,6 +8,7 @@
 // tick.  The tick then decides for real at the start of the next tick, in arrival order; a
 // request it rejects although the prediction accepted it (a reaction or another request came
 // first) is an ActionRejected event with the reason.
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -32,20 +33,39 @@ struct SynthSnapshot {
   Tick tick = 0;                   // the tick it describes (after its step)
 };
 
+/// Folds a request the prediction accepted into a snapshot, as the synthesizer will once the
+/// tick applies it (the queue grows, or an immediate request replaces the current action).
+void fold_accepted_request(SynthSnapshot& s, std::shared_ptr<const synth::Action> action,
+                           synth::Transition transition, synth::Timing timing);
+
+/// What request threads know of a character's synthesizer: the snapshot the tick last published,
+/// plus the requests accepted since that the tick has not applied yet.  Without the second part,
+/// a burst of requests sent faster than the tick would each be judged against the same queue
+/// (five queued behind a full queue of four would all be accepted, then rejected at tick time).
 class SynthSnapshotCell {
  public:
-  void publish(const SynthSnapshot& s) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    snapshot_ = s;
-  }
-  SynthSnapshot read() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return snapshot_;
-  }
+  /// By the tick: `requests_applied` counts the action requests the tick has applied to this
+  /// character so far (every submitted request is applied in submission order).
+  void publish(const SynthSnapshot& s, std::uint64_t requests_applied);
+  /// The published snapshot with the pending accepted requests folded in.
+  SynthSnapshot read() const;
+  /// By a request thread, after submitting a request the prediction accepted (requests for one
+  /// character are submitted and recorded under one lock, so the order matches the tick's).
+  void record_accepted(std::shared_ptr<const synth::Action> action, synth::Transition transition,
+                       synth::Timing timing);
 
  private:
+  struct Pending {
+    std::uint64_t ordinal = 0;
+    std::shared_ptr<const synth::Action> action;
+    synth::Transition transition = synth::Transition::Blend;
+    synth::Timing timing = synth::Timing::AfterCurrent;
+  };
   mutable std::mutex mutex_;
   SynthSnapshot snapshot_;
+  std::uint64_t applied_ = 0;
+  std::uint64_t submitted_ = 0;
+  std::vector<Pending> pending_;
 };
 
 /// With nothing queued, the target motion's clock stops this long before its end (the world's
@@ -89,6 +109,7 @@ void step_character_synth(const Model& model, CharacterSynth& synth,
                           CharacterId id, Tick tick, std::vector<CharacterEvent>& events);
 
 /// After the step: publishes the snapshot request threads read.
-void publish_synth_snapshot(CharacterSynth& synth, double motion_time, Tick tick);
+void publish_synth_snapshot(CharacterSynth& synth, double motion_time, Tick tick,
+                            std::uint64_t requests_applied);
 
 }  // namespace kinedyn::world
