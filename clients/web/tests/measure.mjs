@@ -13,6 +13,15 @@ try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 720 } });
   await page.goto(url);
   await page.waitForFunction(() => window.kinedyn && window.kinedyn.state.frames > 10, null, { timeout: 20000 });
+  if (process.env.CAMERA) {
+    // e.g. CAMERA=6,5,9 to see a whole grid of characters
+    await page.evaluate((p) => {
+      const s = window.kinedyn.scene;
+      s.camera.position.set(...p);
+      s.controls.target.set(0, 0.7, 0);
+      s.controls.update();
+    }, process.env.CAMERA.split(',').map(Number));
+  }
   await page.waitForTimeout(1000);
   const start = await page.evaluate(() => ({ r: window.kinedyn.state.rendered, f: window.kinedyn.state.frames,
     s: window.kinedyn.buffer.starved, t: performance.now(), b: window.kinedyn.state.bytes }));
