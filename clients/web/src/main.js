@@ -33,6 +33,8 @@ resize();
 
 // ---- the connection ------------------------------------------------------------------------
 let ws = null;
+const FLOW_WINDOW = 2;
+const ACK = '{"op":"ack"}';
 let nextId = 1;
 const pending = new Map();
 
@@ -41,14 +43,22 @@ function connect() {
   url.protocol = url.protocol === 'https:' ? 'wss:' : 'ws:';
   ws = new WebSocket(url);
   ws.binaryType = 'arraybuffer';
-  ws.onopen = () => ui.status('connected');
+  ws.onopen = () => {
+    ui.status('connected');
+    // Flow control: at most FLOW_WINDOW frames in flight, so a slow page gets the newest frames
+    // rather than a backlog (the relay drops the stale ones).
+    ws.send(JSON.stringify({ op: 'flow', window: FLOW_WINDOW }));
+  };
   ws.onclose = () => {
     ui.status('disconnected, retrying…');
     setTimeout(connect, 1000);
   };
   ws.onmessage = (msg) => {
     if (typeof msg.data === 'string') onJson(JSON.parse(msg.data));
-    else onFrame(msg.data);
+    else {
+      onFrame(msg.data);
+      ws.send(ACK);
+    }
   };
 }
 
@@ -148,13 +158,9 @@ function draw() {
       const nrm = lerpArray(ga.normals, gb.normals, s.alpha, new Float32Array(gb.normals.length));
       g.setSurface(pos, nrm);
     }
-    const diag = new Map(s.b.diag.map((d) => [d.id, d]));
-    for (const [id, fig] of scene.characters) {
-      const d = diag.get(id);
-      fig.showDiagnostics(d, d && d.stressVectors, scene.overlays);
-    }
     scene.removeMissing(ids);
-    state.displayMs.push(nowMs - s.b.relay_ms + (1 - s.alpha) * 0); // the newer frame shown
+    scene.update(new Map(s.b.diag.map((d) => [d.id, d])));
+    state.displayMs.push(nowMs - s.b.relay_ms); // the age of the newer frame on screen
     if (state.displayMs.length > 120) state.displayMs.shift();
     follow();
   }

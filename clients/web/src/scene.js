@@ -5,6 +5,11 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 const UP = new THREE.Vector3(0, 1, 0);
+// Capsule tessellation: ~80 triangles per segment, so 20 characters stay near 30k triangles
+// (software rasterizers are triangle-bound; ?detail=high for smoother capsules).
+const HIGH = new URLSearchParams(window.location.search).get('detail') === 'high';
+const CAP_SEGMENTS = HIGH ? 4 : 2;
+const RADIAL_SEGMENTS = HIGH ? 16 : 8;
 // Segments each control moves (2.5.3): passive control and the arms act on the arms, the back
 // control on abdomen and chest, the pelvis control on the pelvis.
 const CONTROL_SEGMENTS = {
@@ -23,8 +28,8 @@ export function stressColour(ratio, out = new THREE.Color()) {
 
 export class Scene {
   constructor(canvas) {
-    // No MSAA and an unlit ground: the page must stay smooth on software rasterizers
-    // (headless Chromium's SwiftShader) as well as on GPUs.
+    // No MSAA and cheap materials: the page must stay smooth on software rasterizers
+    // (headless Chromium's SwiftShader) as well as on GPUs; ?aa=1 turns antialiasing on.
     const params = new URLSearchParams(window.location.search);
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: params.get('aa') === '1' });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
@@ -39,12 +44,8 @@ export class Scene {
     const sun = new THREE.DirectionalLight(0xffffff, 1.8);
     sun.position.set(4, 8, 3);
     this.scene.add(sun);
-    const grid = new THREE.GridHelper(20, 40, 0x8090a0, 0x3a4250);
-    this.scene.add(grid);
-    const ground = new THREE.Mesh(
-      new THREE.PlaneGeometry(20, 20),
-      new THREE.MeshBasicMaterial({ color: 0x2a303c }),
-    );
+    this.scene.add(new THREE.GridHelper(20, 40, 0x8090a0, 0x3a4250));
+    const ground = new THREE.Mesh(new THREE.PlaneGeometry(20, 20), new THREE.MeshBasicMaterial({ color: 0x2a303c }));
     ground.rotation.x = -Math.PI / 2;
     ground.position.y = -0.002;
     this.scene.add(ground);
@@ -52,6 +53,9 @@ export class Scene {
     this.garments = new Map(); // "id/name" → Garment
     this.overlays = { stress: true, controls: true, balance: true, captions: true };
     this.models = {};
+    this.bodies = new Map(); // model name → BodyBatch (one instanced mesh per segment)
+    this.arrows = new ArrowBatch(this.scene);
+    this.balance = new BalanceBatch(this.scene);
     this.raycaster = new THREE.Raycaster();
   }
 
@@ -64,22 +68,15 @@ export class Scene {
   figure(id, modelName, owned) {
     let f = this.characters.get(id);
     if (!f) {
-      f = new Figure(id, this.models[modelName], owned);
+      f = new Figure(id, modelName, this.models[modelName]);
       this.characters.set(id, f);
-      this.scene.add(f.group);
     }
-    f.setOwned(owned);
+    f.owned = owned;
     return f;
   }
 
   removeMissing(ids) {
-    for (const [id, f] of this.characters) {
-      if (!ids.has(id)) {
-        this.scene.remove(f.group);
-        f.dispose();
-        this.characters.delete(id);
-      }
-    }
+    for (const id of this.characters.keys()) if (!ids.has(id)) this.characters.delete(id);
     for (const [key, g] of this.garments) {
       if (!ids.has(g.characterId)) {
         this.scene.remove(g.mesh);
@@ -100,14 +97,39 @@ export class Scene {
     return g;
   }
 
+  // Everything drawn from the figures' current poses and diagnostics (once per render).
+  update(diagnostics) {
+    const byModel = new Map();
+    for (const f of this.characters.values()) {
+      if (!f.transforms) continue;
+      if (!byModel.has(f.modelName)) byModel.set(f.modelName, []);
+      byModel.get(f.modelName).push(f);
+    }
+    for (const [name, batch] of this.bodies) if (!byModel.has(name)) batch.draw([], diagnostics, this.overlays);
+    for (const [name, figures] of byModel) {
+      let batch = this.bodies.get(name);
+      if (!batch) this.bodies.set(name, (batch = new BodyBatch(this.scene, this.models[name])));
+      batch.draw(figures, diagnostics, this.overlays);
+    }
+    this.arrows.draw(this.overlays.stress ? [...this.characters.values()] : [], diagnostics);
+    this.balance.draw(this.overlays.balance ? [...this.characters.values()] : [], diagnostics);
+  }
+
   // The segment under a canvas point: {figure, segment, point (world)} or null.
   pick(ndcX, ndcY) {
     this.raycaster.setFromCamera(new THREE.Vector2(ndcX, ndcY), this.camera);
     const meshes = [];
-    for (const f of this.characters.values()) meshes.push(...f.meshes);
+    for (const b of this.bodies.values()) {
+      for (const m of b.meshes) {
+        if (m.count === 0) continue;
+        m.computeBoundingSphere();
+        meshes.push(m);
+      }
+    }
     const hit = this.raycaster.intersectObjects(meshes, false)[0];
     if (!hit) return null;
-    return { figure: hit.object.userData.figure, segment: hit.object.userData.segment, point: hit.point.clone() };
+    const figure = hit.object.userData.batch.slots[hit.instanceId];
+    return figure ? { figure, segment: hit.object.userData.segment, point: hit.point.clone() } : null;
   }
 
   render() {
@@ -115,176 +137,263 @@ export class Scene {
   }
 }
 
+// A character: its displayed pose (segment world transforms x y z qx qy qz qw) and colour.
 export class Figure {
-  constructor(id, model, owned) {
+  constructor(id, modelName, model) {
     this.id = id;
+    this.modelName = modelName;
     this.model = model;
-    this.group = new THREE.Group();
-    this.segments = []; // Object3D per segment, placed from the stream
-    this.meshes = [];
     this.hue = (id * 0.137) % 1;
-    this.material = new THREE.MeshLambertMaterial();
-    this.controlMaterials = {};
-    for (const [name, colour] of Object.entries(CONTROL_COLOURS)) {
-      this.controlMaterials[name] = new THREE.MeshLambertMaterial({
-        color: colour,
-        emissive: colour,
-        emissiveIntensity: 0.35,
-      });
-    }
-    model.segments.forEach((seg, i) => {
-      const node = new THREE.Object3D();
-      const p0 = new THREE.Vector3(...seg.p0), p1 = new THREE.Vector3(...seg.p1);
-      const axis = p1.clone().sub(p0);
-      const length = axis.length();
-      const geometry = length > 1e-6
-        ? new THREE.CapsuleGeometry(seg.radius, length, 4, 12)
-        : new THREE.SphereGeometry(seg.radius, 12, 8);
-      const mesh = new THREE.Mesh(geometry, this.material);
-      mesh.position.copy(p0).add(p1).multiplyScalar(0.5);
-      if (length > 1e-6) mesh.quaternion.setFromUnitVectors(UP, axis.normalize());
-      mesh.userData = { figure: this, segment: i };
-      node.add(mesh);
-      this.group.add(node);
-      this.segments.push(node);
-      this.meshes.push(mesh);
-    });
-    this.arrows = model.segments.map(() => {
-      const a = new THREE.ArrowHelper(UP, new THREE.Vector3(), 0.2, 0xff0000, 0.06, 0.035);
-      a.visible = false;
-      this.group.add(a);
-      return a;
-    });
-    this.balance = new BalanceOverlay();
-    this.group.add(this.balance.group);
-    this.transforms = null; // Float32Array S × 7 of the displayed pose
-    this.setOwned(owned);
-  }
-
-  setOwned(owned) {
-    if (this.owned === owned) return;
-    this.owned = owned;
-    // Owned characters warm and saturated, spectated ones cool and grey.
-    if (owned) this.material.color.setHSL(0.02 + this.hue * 0.12, 0.75, 0.55);
-    else this.material.color.setHSL(0.55 + this.hue * 0.1, 0.15, 0.62);
+    this.owned = false;
+    this.transforms = null;
   }
 
   place(transforms) {
     this.transforms = transforms;
-    for (let i = 0; i < this.segments.length; i++) {
-      const node = this.segments[i], o = 7 * i;
-      node.position.set(transforms[o], transforms[o + 1], transforms[o + 2]);
-      node.quaternion.set(transforms[o + 3], transforms[o + 4], transforms[o + 5], transforms[o + 6]);
-    }
+  }
+
+  matrix(segment, out = new THREE.Matrix4()) {
+    const t = this.transforms, o = 7 * segment;
+    return out.compose(
+      _p.set(t[o], t[o + 1], t[o + 2]),
+      _q.set(t[o + 3], t[o + 4], t[o + 5], t[o + 6]),
+      _s,
+    );
   }
 
   // World point → segment frame (for an impulse's point of application).
   toSegment(segment, worldPoint) {
-    const node = this.segments[segment];
-    node.updateMatrixWorld(true);
-    return node.worldToLocal(worldPoint.clone());
+    return worldPoint.clone().applyMatrix4(this.matrix(segment).invert());
   }
 
+  // The middle of a segment's capsule, world.
   segmentWorld(segment) {
-    const node = this.segments[segment];
-    node.updateMatrixWorld(true);
-    const mesh = this.meshes[segment];
-    return mesh.getWorldPosition(new THREE.Vector3());
+    const seg = this.model.segments[segment];
+    const mid = new THREE.Vector3(...seg.p0).add(new THREE.Vector3(...seg.p1)).multiplyScalar(0.5);
+    return mid.applyMatrix4(this.matrix(segment));
   }
 
-  showDiagnostics(diag, stress, overlays) {
-    const names = this.model.segments.map((s) => s.name);
-    // Controls acting: the segments they move take the control's colour.
-    const acting = {};
-    if (diag && overlays.controls) {
-      for (const c of ['passive', 'arms', 'back', 'pelvis']) {
-        if (diag[c]) for (const s of CONTROL_SEGMENTS[c]) acting[s] = c;
-      }
-    }
-    this.meshes.forEach((m, i) => {
-      const c = acting[names[i]];
-      m.material = c ? this.controlMaterials[c] : this.material;
-    });
-    // Stress arrows at the joints: direction of the stress torque, length with its size,
-    // colour with the stress ratio.
-    const colour = new THREE.Color();
-    this.arrows.forEach((a, i) => {
-      if (!stress || !overlays.stress || i === 0) {
-        a.visible = false;
-        return;
-      }
-      const o = 4 * i;
-      const v = new THREE.Vector3(stress[o], stress[o + 1], stress[o + 2]);
-      const size = v.length();
-      if (size < 1 || !this.transforms) {
-        a.visible = false;
-        return;
-      }
-      a.visible = true;
-      a.position.set(this.transforms[7 * i], this.transforms[7 * i + 1], this.transforms[7 * i + 2]);
-      a.setDirection(v.divideScalar(size));
-      a.setLength(Math.min(0.05 + size * 0.002, 0.45), 0.05, 0.03);
-      a.setColor(stressColour(stress[o + 3], colour));
-    });
-    this.balance.show(diag, overlays.balance);
-  }
-
-  dispose() {
-    for (const m of this.meshes) m.geometry.dispose();
-    this.material.dispose();
+  colour(out) {
+    // Owned characters warm and saturated, spectated ones cool and grey.
+    return this.owned ? out.setHSL(0.02 + this.hue * 0.12, 0.75, 0.55) : out.setHSL(0.55 + this.hue * 0.1, 0.15, 0.62);
   }
 }
 
-class BalanceOverlay {
-  constructor() {
-    this.group = new THREE.Group();
-    const dot = (colour, r) => {
-      const m = new THREE.Mesh(new THREE.SphereGeometry(r, 12, 8), new THREE.MeshBasicMaterial({ color: colour }));
-      m.visible = false;
-      this.group.add(m);
-      return m;
-    };
-    this.zmp = dot(0xff30ff, 0.03);
-    this.mmp = dot(0x30ffff, 0.022);
-    this.com = dot(0xffffff, 0.025);
-    this.polygonGeometry = new THREE.BufferGeometry();
-    this.polygonGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3 * 32), 3));
-    this.polygonMaterial = new THREE.LineBasicMaterial({ color: 0x40ff60 });
-    this.polygon = new THREE.LineLoop(this.polygonGeometry, this.polygonMaterial);
-    this.polygon.frustumCulled = false;
-    this.group.add(this.polygon);
-    const comLine = new THREE.BufferGeometry();
-    comLine.setAttribute('position', new THREE.BufferAttribute(new Float32Array(6), 3));
-    this.comLine = new THREE.Line(comLine, new THREE.LineDashedMaterial({ color: 0xffffff, dashSize: 0.04, gapSize: 0.03 }));
-    this.comLine.frustumCulled = false;
-    this.group.add(this.comLine);
+const _p = new THREE.Vector3(), _q = new THREE.Quaternion(), _s = new THREE.Vector3(1, 1, 1);
+const _m = new THREE.Matrix4(), _c = new THREE.Color();
+
+function grow(capacity, needed) {
+  let c = capacity;
+  while (c < needed) c *= 2;
+  return c;
+}
+
+// One instanced mesh per segment of a model: a draw call per segment for every character.
+class BodyBatch {
+  constructor(scene, model) {
+    this.scene = scene;
+    this.model = model;
+    this.names = model.segments.map((s) => s.name);
+    this.geometries = model.segments.map((seg) => {
+      const p0 = new THREE.Vector3(...seg.p0), p1 = new THREE.Vector3(...seg.p1);
+      const axis = p1.clone().sub(p0);
+      const length = axis.length();
+      const g = length > 1e-6
+        ? new THREE.CapsuleGeometry(seg.radius, length, CAP_SEGMENTS, RADIAL_SEGMENTS)
+        : new THREE.SphereGeometry(seg.radius, RADIAL_SEGMENTS, 2 * CAP_SEGMENTS);
+      const place = new THREE.Matrix4().compose(
+        p0.clone().add(p1).multiplyScalar(0.5),
+        length > 1e-6 ? new THREE.Quaternion().setFromUnitVectors(UP, axis.normalize()) : new THREE.Quaternion(),
+        new THREE.Vector3(1, 1, 1),
+      );
+      return g.applyMatrix4(place);
+    });
+    this.material = new THREE.MeshLambertMaterial();
+    this.capacity = 0;
+    this.meshes = [];
+    this.slots = [];
   }
 
-  show(diag, on) {
-    const visible = !!(diag && on);
-    this.group.visible = visible;
-    if (!visible) return;
-    const put = (m, p) => {
-      m.visible = !!p;
-      if (p) m.position.set(p[0], p[1] + 0.004, p[2]);
+  ensure(n) {
+    if (n <= this.capacity) return;
+    for (const m of this.meshes) {
+      this.scene.remove(m);
+      m.dispose();
+    }
+    this.capacity = grow(Math.max(8, this.capacity), n);
+    this.meshes = this.geometries.map((g, i) => {
+      const m = new THREE.InstancedMesh(g, this.material, this.capacity);
+      m.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+      m.setColorAt(0, _c.set(0xffffff));
+      m.frustumCulled = false;
+      m.userData = { batch: this, segment: i };
+      this.scene.add(m);
+      return m;
+    });
+  }
+
+  draw(figures, diagnostics, overlays) {
+    this.ensure(figures.length);
+    this.slots = figures;
+    const base = new THREE.Color();
+    figures.forEach((f, k) => {
+      f.colour(base);
+      const d = overlays.controls ? diagnostics.get(f.id) : null;
+      const acting = {};
+      if (d) for (const c of ['passive', 'arms', 'back', 'pelvis']) if (d[c]) for (const s of CONTROL_SEGMENTS[c]) acting[s] = c;
+      this.meshes.forEach((m, i) => {
+        m.setMatrixAt(k, f.matrix(i, _m));
+        const c = acting[this.names[i]];
+        m.setColorAt(k, c ? _c.set(CONTROL_COLOURS[c]) : base);
+      });
+    });
+    for (const m of this.meshes) {
+      m.count = figures.length;
+      m.instanceMatrix.needsUpdate = true;
+      if (m.instanceColor) m.instanceColor.needsUpdate = true;
+    }
+  }
+}
+
+// Stress arrows at the joints (Fig. 2.7): the direction of the joint's stress torque, length
+// with its size, colour with the stress ratio; a shaft and a head, instanced.
+class ArrowBatch {
+  constructor(scene) {
+    this.scene = scene;
+    this.shaftGeometry = new THREE.CylinderGeometry(0.008, 0.008, 1, 6).translate(0, 0.5, 0);
+    this.headGeometry = new THREE.ConeGeometry(0.022, 0.05, 8).translate(0, -0.025, 0);
+    this.material = new THREE.MeshBasicMaterial();
+    this.capacity = 0;
+  }
+
+  ensure(n) {
+    if (n <= this.capacity) return;
+    if (this.shaft) {
+      this.scene.remove(this.shaft, this.head);
+      this.shaft.dispose();
+      this.head.dispose();
+    }
+    this.capacity = grow(Math.max(64, this.capacity), n);
+    this.shaft = new THREE.InstancedMesh(this.shaftGeometry, this.material, this.capacity);
+    this.head = new THREE.InstancedMesh(this.headGeometry, this.material, this.capacity);
+    for (const m of [this.shaft, this.head]) {
+      m.setColorAt(0, _c.set(0xffffff));
+      m.frustumCulled = false;
+      this.scene.add(m);
+    }
+  }
+
+  draw(figures, diagnostics) {
+    let n = 0;
+    const items = [];
+    for (const f of figures) {
+      const d = diagnostics.get(f.id);
+      const stress = d && d.stressVectors;
+      if (!stress || !f.transforms) continue;
+      for (let i = 1; i < f.model.segments.length; i++) {
+        const o = 4 * i;
+        const size = Math.hypot(stress[o], stress[o + 1], stress[o + 2]);
+        if (size < 1) continue;
+        items.push([f, i, size, stress[o] / size, stress[o + 1] / size, stress[o + 2] / size, stress[o + 3]]);
+      }
+    }
+    this.ensure(Math.max(1, items.length));
+    const dir = new THREE.Vector3(), pos = new THREE.Vector3(), q = new THREE.Quaternion();
+    for (const [f, i, size, x, y, z, ratio] of items) {
+      const t = f.transforms, o = 7 * i;
+      pos.set(t[o], t[o + 1], t[o + 2]);
+      dir.set(x, y, z);
+      q.setFromUnitVectors(UP, dir);
+      const length = Math.min(0.05 + size * 0.002, 0.45);
+      this.shaft.setMatrixAt(n, _m.compose(pos, q, _p.set(1, length, 1)));
+      this.head.setMatrixAt(n, _m.compose(pos.addScaledVector(dir, length + 0.05), q, _s));
+      stressColour(ratio, _c);
+      this.shaft.setColorAt(n, _c);
+      this.head.setColorAt(n, _c);
+      n++;
+    }
+    for (const m of [this.shaft, this.head]) {
+      m.count = n;
+      m.instanceMatrix.needsUpdate = true;
+      if (m.instanceColor) m.instanceColor.needsUpdate = true;
+    }
+  }
+}
+
+// ZMP (magenta), MMP (cyan) and the centre of mass (white) as instanced dots; the support
+// polygons (green while the ZMP is inside, red while the figure tips) and the centre of mass's
+// plumb lines as one set of line segments.
+class BalanceBatch {
+  constructor(scene) {
+    this.scene = scene;
+    this.dotGeometry = new THREE.SphereGeometry(1, 10, 6);
+    this.dotMaterial = new THREE.MeshBasicMaterial();
+    this.capacity = 0;
+    this.lineCapacity = 0;
+  }
+
+  ensure(dots, vertices) {
+    if (dots > this.capacity) {
+      if (this.dots) {
+        this.scene.remove(this.dots);
+        this.dots.dispose();
+      }
+      this.capacity = grow(Math.max(32, this.capacity), dots);
+      this.dots = new THREE.InstancedMesh(this.dotGeometry, this.dotMaterial, this.capacity);
+      this.dots.setColorAt(0, _c.set(0xffffff));
+      this.dots.frustumCulled = false;
+      this.scene.add(this.dots);
+    }
+    if (vertices > this.lineCapacity) {
+      if (this.lines) {
+        this.scene.remove(this.lines);
+        this.lines.geometry.dispose();
+      }
+      this.lineCapacity = grow(Math.max(256, this.lineCapacity), vertices);
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3 * this.lineCapacity), 3).setUsage(THREE.DynamicDrawUsage));
+      g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * this.lineCapacity), 3).setUsage(THREE.DynamicDrawUsage));
+      this.lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true }));
+      this.lines.frustumCulled = false;
+      this.scene.add(this.lines);
+    }
+  }
+
+  draw(figures, diagnostics) {
+    const ds = figures.map((f) => diagnostics.get(f.id)).filter((d) => d);
+    const vertices = ds.reduce((n, d) => n + 2 * d.poly.length + 2, 0);
+    this.ensure(Math.max(1, 3 * ds.length), Math.max(2, vertices));
+    let n = 0, v = 0;
+    const pos = this.lines.geometry.attributes.position, col = this.lines.geometry.attributes.color;
+    const dot = (p, colour, r) => {
+      if (!p) return;
+      this.dots.setMatrixAt(n, _m.compose(_p.set(p[0], p[1] + 0.004, p[2]), _q.identity(), new THREE.Vector3(r, r, r)));
+      this.dots.setColorAt(n++, _c.set(colour));
     };
-    put(this.zmp, diag.zmp);
-    put(this.mmp, diag.mmp);
-    put(this.com, diag.com);
-    const c = diag.com;
-    const cl = this.comLine.geometry.attributes.position;
-    cl.setXYZ(0, c[0], c[1], c[2]);
-    cl.setXYZ(1, c[0], 0.003, c[2]);
-    cl.needsUpdate = true;
-    this.comLine.computeLineDistances();
-    const poly = diag.poly.slice(0, 32);
-    const attr = this.polygonGeometry.attributes.position;
-    poly.forEach(([x, z], i) => attr.setXYZ(i, x, 0.003, z));
-    attr.needsUpdate = true;
-    this.polygonGeometry.setDrawRange(0, poly.length);
-    this.polygon.visible = poly.length > 1;
-    // Green while the ZMP is inside the support polygon, red while the figure tips.
-    this.polygonMaterial.color.set(diag.inside === false ? 0xff4040 : 0x40ff60);
+    const line = (a, b, colour) => {
+      _c.set(colour);
+      pos.setXYZ(v, ...a);
+      col.setXYZ(v++, _c.r, _c.g, _c.b);
+      pos.setXYZ(v, ...b);
+      col.setXYZ(v++, _c.r, _c.g, _c.b);
+    };
+    for (const d of ds) {
+      dot(d.zmp, 0xff30ff, 0.03);
+      dot(d.mmp, 0x30ffff, 0.022);
+      dot(d.com, 0xffffff, 0.025);
+      const colour = d.inside === false ? 0xff4040 : 0x40ff60;
+      for (let i = 0; i < d.poly.length; i++) {
+        const a = d.poly[i], b = d.poly[(i + 1) % d.poly.length];
+        line([a[0], 0.003, a[1]], [b[0], 0.003, b[1]], colour);
+      }
+      if (d.com) line(d.com, [d.com[0], 0.003, d.com[2]], 0xb0b0b0);
+    }
+    this.dots.count = n;
+    this.dots.instanceMatrix.needsUpdate = true;
+    if (this.dots.instanceColor) this.dots.instanceColor.needsUpdate = true;
+    pos.needsUpdate = true;
+    col.needsUpdate = true;
+    this.lines.geometry.setDrawRange(0, v);
   }
 }
 

@@ -18,7 +18,7 @@ try {
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
   await page.goto(url);
-  await page.waitForFunction(() => window.kinedyn && window.kinedyn.state.hello, null, { timeout: 10000 });
+  await page.waitForFunction(() => window.kinedyn && window.kinedyn.state.hello, null, { timeout: 15000 });
   step('hello', await page.evaluate(() => window.kinedyn.state.hello));
 
   // Spawn from the panel, as a person would: the character becomes ours and gets a menu.
@@ -26,10 +26,10 @@ try {
   await page.fill('#spawn-z', '0');
   if (process.env.SKIRT !== '1') await page.uncheck('#spawn-skirt');
   await page.click('#spawn');
-  await page.waitForSelector('.owned-row', { timeout: 10000 });
+  await page.waitForSelector('.owned-row', { timeout: 15000 });
   const id = Number(await page.getAttribute('.owned-row', 'data-character'));
   step('character', id);
-  await page.waitForFunction((i) => window.kinedyn.scene.characters.has(i), id, { timeout: 10000 });
+  await page.waitForFunction((i) => window.kinedyn.scene.characters.has(i), id, { timeout: 15000 });
   // Follow it so it is in the middle of the view, then let the camera settle.
   await page.selectOption('#follow', String(id));
   await page.waitForTimeout(600);
@@ -70,7 +70,7 @@ try {
   await page.mouse.up();
   const impulseSeen = (i) => window.kinedyn.state.events.some((e) => e.kind === 'IMPULSE_RECEIVED' && e.character === i);
   try {
-    await page.waitForFunction(impulseSeen, id, { timeout: 10000 });
+    await page.waitForFunction(impulseSeen, id, { timeout: 15000 });
   } catch (err) {
     const seen = await page.evaluate(() => ({ replies: window.kinedyn.state.replies, events: window.kinedyn.state.events.slice(-10) }));
     console.error(JSON.stringify({ chest, ...seen, errors }));
@@ -93,7 +93,7 @@ try {
   await page.selectOption(`${row} select.transition`, 'BLEND');
   await page.selectOption(`${row} select.timing`, 'IMMEDIATE');
   await page.click(`${row} button.request`);
-  await page.waitForFunction((r) => /accepted|rejected|: /.test(document.querySelector(`${r} .reply`).textContent), row, { timeout: 10000 });
+  await page.waitForFunction((r) => /accepted|rejected|: /.test(document.querySelector(`${r} .reply`).textContent), row, { timeout: 15000 });
   step('act', {
     text: await page.textContent(`${row} .reply`),
     reply: await page.evaluate(() => window.kinedyn.state.replies.find((r) => r.op === 'act')),

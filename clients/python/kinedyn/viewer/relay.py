@@ -16,6 +16,7 @@ spectator of the rest (the server answers PERMISSION_DENIED, shown on the page).
 from __future__ import annotations
 
 import asyncio
+import collections
 import http
 import json
 import math
@@ -37,21 +38,40 @@ TAB_QUEUE = 8  # frames queued per tab before it starts losing them
 
 
 class Tab:
+    """One browser tab: its text messages in order, and its frames latest-first.
+
+    Frames wait in a short deque (the oldest goes when it is full, counted).  A tab that asks for
+    flow control ({"op": "flow", "window": N}) gets at most N frames it has not acknowledged
+    ({"op": "ack"} per frame it has handled), so a page that draws slowly is sent the newest
+    frames instead of a growing backlog in the socket buffers; other tabs get every frame their
+    socket takes.
+    """
+
     def __init__(self, ws):
         self.ws = ws
-        self.queue: asyncio.Queue = asyncio.Queue(maxsize=TAB_QUEUE)
+        self.texts: collections.deque = collections.deque()
+        self.frames: collections.deque = collections.deque(maxlen=TAB_QUEUE)
+        self.wake = asyncio.Event()
+        self.window: int | None = None  # frames in flight allowed; None: no flow control
+        self.in_flight = 0
         self.dropped = 0
         self.sent = 0
 
     def offer(self, message) -> None:
-        """Queue a message; when full, the oldest frame goes (counted)."""
-        if self.queue.full():
-            try:
-                self.queue.get_nowait()
+        if isinstance(message, str):
+            self.texts.append(message)
+        else:
+            if len(self.frames) == self.frames.maxlen:
                 self.dropped += 1
-            except asyncio.QueueEmpty:
-                pass
-        self.queue.put_nowait(message)
+            self.frames.append(message)
+        self.wake.set()
+
+    def ack(self) -> None:
+        self.in_flight = max(0, self.in_flight - 1)
+        self.wake.set()
+
+    def can_send_frame(self) -> bool:
+        return bool(self.frames) and (self.window is None or self.in_flight < self.window)
 
 
 class Relay:
@@ -159,7 +179,15 @@ class Relay:
         sender = asyncio.create_task(self._send_loop(tab))
         try:
             async for message in ws:
-                if isinstance(message, str):
+                if not isinstance(message, str):
+                    continue
+                if message == '{"op":"ack"}':  # the page handled a frame (flow control)
+                    tab.ack()
+                elif message.startswith('{"op":"flow"'):
+                    tab.window = max(1, int(json.loads(message).get("window", 2)))
+                    tab.frames = collections.deque(tab.frames, maxlen=2)  # only the newest wait
+                    tab.wake.set()
+                else:
                     asyncio.create_task(self._command(tab, message))
         except Exception:  # a tab that goes away mid-message
             pass
@@ -172,9 +200,16 @@ class Relay:
     async def _send_loop(self, tab: Tab) -> None:
         try:
             while True:
-                message = await tab.queue.get()
-                await tab.ws.send(message)
-                tab.sent += 1
+                await tab.wake.wait()
+                tab.wake.clear()
+                while tab.texts:
+                    await tab.ws.send(tab.texts.popleft())
+                if tab.can_send_frame():
+                    await tab.ws.send(tab.frames.popleft())
+                    tab.sent += 1
+                    tab.in_flight += 1
+                    if tab.can_send_frame() or tab.texts:
+                        tab.wake.set()
         except Exception:  # closed: handle_tab cleans up
             pass
 
