@@ -89,6 +89,13 @@ function onJson(m) {
     const resolve = pending.get(m.id);
     pending.delete(m.id);
     if (resolve) resolve(m);
+  } else if (m.type === 'events') {
+    // Events come as text too (never dropped, unlike frames under flow control): used from here.
+    for (const e of m.events) {
+      state.events.push(e);
+      if (state.events.length > 500) state.events.shift();
+      ui.event(e, scene.overlays.captions);
+    }
   } else if (m.type === 'error') {
     ui.caption(m.error, 'bad');
   }
@@ -118,11 +125,6 @@ function onFrame(data) {
   }
   delete f.f32;
   delete f.u32;
-  for (const e of f.events) {
-    state.events.push(e);
-    if (state.events.length > 500) state.events.shift();
-    ui.event(e, scene.overlays.captions);
-  }
   buffer.push(f, nowMs / 1000);
 }
 

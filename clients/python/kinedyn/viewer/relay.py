@@ -146,7 +146,14 @@ class Relay:
                         )
                     continue
                 self.frames_lost_upstream += frame.frames_dropped
-                self._loop.call_soon_threadsafe(self._fan_out, data)
+                # Events also go as text, which is never dropped: a tab that loses a frame
+                # (flow control keeps the newest) still sees every event.
+                events = None
+                if frame.events:
+                    events = json.dumps(
+                        {"type": "events", "tick": frame.tick, "events": [e.to_json() for e in frame.events]}
+                    )
+                self._loop.call_soon_threadsafe(self._fan_out, data, events)
         except StopIteration:
             pass
         except Exception as exc:  # KinedynError (the server went away) or a frame we cannot read
@@ -158,10 +165,12 @@ class Relay:
                 if self._stream is stream:
                     self._stream = None
 
-    def _fan_out(self, data: bytes) -> None:
+    def _fan_out(self, data: bytes, events: str | None) -> None:
         self.frames_relayed += 1
         for tab in self.tabs:
             tab.offer(data)
+            if events is not None:
+                tab.offer(events)
 
     def _broadcast_json(self, obj: dict) -> None:
         text = json.dumps(obj)

@@ -22,7 +22,11 @@ gets every segment's world transform and only interpolates:
                             |τ| / available torque (eq. 2.2) of its DOFs}],
               "events":   [Event.to_json()]}
 
-Text messages are JSON: {"type": "hello" | "stats" | "reply" | "owned" | "models" ...}.
+Text messages are JSON: {"type": "hello" | "stats" | "reply" | "owned" | "models" | "events" |
+"error", ...}; "events" repeats a frame's events ({"tick", "events"}) as text, which the relay never
+drops, so a tab under flow control that loses frames still gets every event.  From the page:
+commands {"op": "spawn" | "act" | "push" | "stats", "id", ...}, {"op": "flow", "window": N} and
+{"op":"ack"} per frame handled (relay.py, Tab).
 """
 
 from __future__ import annotations
