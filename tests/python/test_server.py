@@ -335,8 +335,8 @@ def request(client, cid, action, transition, timing):
 def test_request_action_is_judged_by_the_synthesizer(client):
     """Every character starts in the still posture; the synthesizer's rules (3.4.2, 3.4.3) judge
     a request at once from the state its last tick published, with the tick it starts at, and
-    ACTION_STARTED follows at that tick.  (Requests are sent a frame apart: a prediction sees
-    the requests that earlier ticks have applied.)"""
+    ACTION_STARTED follows at that tick.  A prediction also sees the requests accepted before it
+    that the tick has not applied yet."""
     w = client.world()
     cid = client.spawn(w).character_id
     frames = client.stream(w, common_pb2.POSE_ENCODING_NONE)
@@ -359,12 +359,11 @@ def test_request_action_is_judged_by_the_synthesizer(client):
     assert resp.accepted and abs(resp.start_tick - started - 81) <= 1, (resp, started)
     # The queue behind the current action holds four: the fifth is a normal rejection with a
     # machine-readable reason.
+    # Sent back to back, faster than the tick: each prediction sees the ones accepted before it.
     for _ in range(3):
-        next_frame()
         assert request(
             client, cid, "squat", common_pb2.TRANSITION_CONNECT, common_pb2.TIMING_AFTER_CURRENT
         ).accepted
-    next_frame()
     resp = request(client, cid, "squat", common_pb2.TRANSITION_BLEND, common_pb2.TIMING_AFTER_CURRENT)
     assert not resp.accepted and resp.reason.startswith("queue_full: "), resp.reason
     starts = [(e.action, e.tick) for e in events if e.kind == frames_pb2.EVENT_KIND_ACTION_STARTED]
@@ -907,10 +906,13 @@ def test_an_impulse_changes_the_streamed_pose_small_is_absorbed_huge_falls(clien
             character_id=huge, segment="chest", point=point, impulse=common_pb2.Vec3(z=-300.0)
         ),
     )
-    fell, moved = [], False
+    fell, moved, down = [], False, False
     while f.tick < hit.tick + 150:  # 5 s
         f = next(frames)
         fell += [e.character_id for e in f.events if e.kind == frames_pb2.EVENT_KIND_FALL]
+        ph, _ = pose_of(f, huge)
+        d = {x.character_id: x for x in f.diagnostics}
+        down |= bool(ph[1] < 0.5 and huge in d and d[huge].fell)
         if hit.tick <= f.tick <= hit.tick + 10:
             _, r1 = pose_of(f, small)
             moved |= not all(same_rotation(r1[s], r0[s], 0.05) for s in range(SEGMENTS))
@@ -919,11 +921,11 @@ def test_an_impulse_changes_the_streamed_pose_small_is_absorbed_huge_falls(clien
     p2, r2 = pose_of(f, small)
     assert np.abs(p2 - p0).max() < 0.03  # balance regained, standing where it stood
     assert all(same_rotation(r2[s], r0[s], 0.1) for s in range(SEGMENTS))
-    ph, _ = pose_of(f, huge)
-    assert ph[1] < 0.8  # down (standing: 0.94 m); a fallen figure still rolls about
+    # Thrown to the floor (standing: 0.94 m); from there it gets up on its prepared stand-up
+    # (3.5.2, docs/reactions.md), so by the end it may be lying, getting up or standing.
+    assert down
     diag = {d.character_id: d for d in f.diagnostics}
     assert diag[small].regime == "balanced" and not diag[small].fell
-    assert diag[huge].regime == "unsupported" and diag[huge].fell
     frames.cancel()
 
 

@@ -150,6 +150,18 @@ int bound_root_velocity(const SimulationSettings& s, BodyState& b) {
   return hits;
 }
 
+/// The commanded pelvis accelerations of a figure on the ground, bounded (SimulationSettings).
+int bound_supported_root_acceleration(const SimulationSettings& s, BodyAcceleration& a) {
+  int hits = 0;
+  const double l = glm::length(a.root_linear);
+  if (l > s.max_supported_root_acceleration)
+    a.root_linear *= s.max_supported_root_acceleration / l, ++hits;
+  const double w = glm::length(a.root_angular);
+  if (w > s.max_supported_root_angular_acceleration)
+    a.root_angular *= s.max_supported_root_angular_acceleration / w, ++hits;
+  return hits;
+}
+
 /// The figure's linear momentum and angular momentum about the pelvis origin: the root rows
 /// of H v (generalized_coordinates.hpp).
 Eigen::Matrix<double, 6, 1> momentum(const Eigen::MatrixXd& H, const BodyState& s,
@@ -202,6 +214,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     // as given, feet on their anchors.
     sim.regime = SupportRegime::Lying;
     sim.tip_velocity = Vec3(0.0);
+    sim.velocity_bound_hits += bound_supported_root_acceleration(settings, ws.acc);
     integrate_euler(ws.acc, dt, sim.body);
     apply_joint_limits(model, sim.body);
     keep_supporting_feet_in_reach(model, sim.tracking, sim.body, ws.kin);
@@ -275,6 +288,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
       sim.tip_velocity = Vec3(0.0);
       sim.regime = SupportRegime::Balanced;
     }
+    sim.velocity_bound_hits += bound_supported_root_acceleration(settings, ws.acc);
     integrate_euler(ws.acc, dt, sim.body);
     apply_joint_limits(model, sim.body);
     // Stood up (lying still set, fell cleared): a pelvis rising higher than the planted legs

@@ -49,6 +49,12 @@ struct SimulationSettings {
   // Velocity bounds in free flight (a thrown human: joints under 40 rad/s, tumbling under
   // 25 rad/s, under 50 m/s); hits are counted, see CharacterSimulation::velocity_bound_hits.
   double max_joint_rate = 40.0, max_root_rate = 25.0, max_root_speed = 50.0;
+  // On the ground (balanced, tipping, lying) the pelvis follows its commanded acceleration;
+  // legs cannot push it harder than about 3 g, nor turn it faster than this (a reaction that
+  // switches the target abruptly, e.g. a fall during a kick, asked for 170 m/s² and launched the
+  // figure at 900 m/s).  Hits are counted in velocity_bound_hits.
+  double max_supported_root_acceleration = 30.0;           // m/s²
+  double max_supported_root_angular_acceleration = 100.0;  // rad/s²
 };
 
 /// Per-character simulation state.

@@ -166,7 +166,7 @@ void step_character(const StepContext& ctx, Character& c) {
       step_character_reactions(*c.model, c.prepared.get(), ctx.dt, c.sim, c.ws, *c.synth,
                                *c.reactions, c.id, ctx.tick, c.events);
     c.motion_time = c.sim.motion_time;
-    publish_synth_snapshot(*c.synth, c.motion_time, ctx.tick);
+    publish_synth_snapshot(*c.synth, c.motion_time, ctx.tick, c.record.action_requests);
   } else {
     c.sim.motion_time = std::min(c.sim.motion_time, hold_time(*c.clip));
   }
