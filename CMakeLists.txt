@@ -39,6 +39,12 @@ target_include_directories(kinedyn_core PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(kinedyn_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json kinedyn_glm Threads::Threads)
 target_compile_options(kinedyn_core PRIVATE ${KINEDYN_WARNINGS})
 target_compile_definitions(kinedyn_core PUBLIC KINEDYN_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+# The cloth frame (issue 6's 50 µs skirt goal) is small-vector arithmetic that -O3 inlines
+# and vectorises further than the build type's -O2.
+foreach(f cloth_forces cloth_integrator stretch_constraint cloth_collision normal_control
+          edge_length_control pn_triangle cloth_surface)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp PROPERTIES COMPILE_OPTIONS -O3)
+endforeach()
 
 # ---- tests: one GoogleTest binary per tests/cpp/test_*.cpp ------------------------------
 enable_testing()

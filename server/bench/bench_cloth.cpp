@@ -132,6 +132,8 @@ void BM_SkirtStage_Smoothing_PnOnly(benchmark::State& s) {
 }  // namespace
 
 BENCHMARK(BM_SkirtFrame_Proposed_Euler);
+// A fixed count, for instruction counts under callgrind (tools/cloth_callgrind.sh).
+BENCHMARK(BM_SkirtFrame_Proposed_Euler)->Iterations(90);
 BENCHMARK(BM_SkirtFrame_PnOnly_Euler);
 BENCHMARK(BM_SkirtFrame_Proposed_RK4);
 BENCHMARK(BM_SkirtStage_Integration);

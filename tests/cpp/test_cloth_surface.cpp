@@ -206,3 +206,25 @@ TEST(Smoothing, PnOnlyEvaluatesTheCoarsePatchesAndProposedKeepsParticlesAndMidpo
     expect_near(sim.surface.normals[k], pn_normal(patch, s.coarse), 1e-12);
   }
 }
+
+TEST(Smoothing, Fan18PointsAreTheirRebuiltSubpatchesEvaluated) {
+  // Fan18 evaluates its interior points straight from the sub-patch borders; they must be
+  // the four PN sub-patches of 4.3.3 (Figure 4.4) evaluated at those points.
+  const Model& body = test::humanoid();
+  auto skirt = std::make_shared<const ClothModel>(make_skirt(body, standing()));
+  ClothSimulation sim(skirt, {}, {}, {}, standing());
+  for (int k = 0; k < 45; ++k) advance_cloth(sim, standing());  // hang and fold
+  ASSERT_FALSE(sim.layout.fan_points.empty());
+  SmoothingWorkspace& ws = sim.smoothing_workspace;
+  build_subpatches(*skirt, sim.state.x, ws.controlled_normal, ws);
+  int checked = 0;
+  for (size_t k = 0; k < sim.layout.samples.size(); ++k) {
+    const SurfaceSample& s = sim.layout.samples[k];
+    if (s.kind != SurfaceSample::Kind::Patch) continue;
+    const PnPatch& patch = ws.sub[s.face][s.subpatch];
+    expect_near(sim.surface.positions[k], pn_point(patch, s.sub), 1e-14);
+    expect_near(sim.surface.normals[k], pn_normal(patch, s.sub), 1e-14);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 108 * 7);
+}

@@ -1,5 +1,7 @@
 #include "core/cloth/cloth_surface.hpp"
 
+#include <cmath>
+
 #include "core/cloth/normal_control.hpp"
 
 namespace kinedyn {
@@ -23,7 +25,8 @@ SmoothingWorkspace::SmoothingWorkspace(const ClothModel& m)
       half(m.edge_count()),
       inner(m.face_count()),
       sub(m.face_count()),
-      coarse(m.face_count()) {}
+      coarse(m.face_count()),
+      half_sums(m.edge_count()) {}
 
 ClothSurface make_surface(const TessellationLayout& layout) {
   ClothSurface s;
@@ -34,12 +37,106 @@ ClothSurface make_surface(const TessellationLayout& layout) {
   return s;
 }
 
+namespace {
+
+/// Unit direction of a summed normal field value, `fallback` where it vanishes.
+inline Vec3 unit_or(const Vec3& r, const Vec3& fallback) {
+  const double l2 = glm::dot(r, r);
+  return l2 > 0.0 ? r * (1.0 / std::sqrt(l2)) : fallback;
+}
+
+/// Fan18's seven interior points of every face, straight from the sub-patch borders: the
+/// same values as evaluating the four PN sub-patches (build_subpatches) at those points, up
+/// to rounding, without building the patches (their centres and inner-edge midpoints need
+/// only PnBorderSums of each border).
+void fan18_points(const ClothModel& m, const TessellationLayout& layout, const std::vector<Vec3>& x,
+                  const std::vector<Vec3>& n, SmoothingWorkspace& ws, ClothSurface& out) {
+  for (int e = 0; e < m.edge_count(); ++e) {
+    const ClothEdge& edge = m.edges[e];
+    const EdgeControl& c = ws.edge[e];
+    ws.half_sums[e][0] = pn_border_sums(x[edge.v[0]], n[edge.v[0]], c.midpoint, c.normal);
+    ws.half_sums[e][1] = pn_border_sums(c.midpoint, c.normal, x[edge.v[1]], n[edge.v[1]]);
+  }
+  for (int f = 0; f < m.face_count(); ++f) {
+    const auto& t = m.faces[f];
+    const int e01 = m.face_edges[f][0], e12 = m.face_edges[f][1], e20 = m.face_edges[f][2];
+    const EdgeControl &c01 = ws.edge[e01], &c12 = ws.edge[e12], &c20 = ws.edge[e20];
+    // The half of edge e at corner p.
+    auto half = [&](int e, int p) -> const PnBorderSums& {
+      return ws.half_sums[e][m.edges[e].v[0] == p ? 0 : 1];
+    };
+    const PnBorderSums in0 = pn_border_sums(c01.midpoint, c01.normal, c12.midpoint, c12.normal);
+    const PnBorderSums in1 = pn_border_sums(c12.midpoint, c12.normal, c20.midpoint, c20.normal);
+    const PnBorderSums in2 = pn_border_sums(c20.midpoint, c20.normal, c01.midpoint, c01.normal);
+    const auto& k = layout.fan_points[f];
+    auto border_mid = [&](std::uint32_t sample, const EdgeControl& a, const EdgeControl& b,
+                          const PnBorderSums& in) {
+      out.positions[sample] = (a.midpoint + b.midpoint + 3.0 * in.inner) * 0.125;
+      out.normals[sample] = unit_or(a.normal + b.normal + in.nm, a.normal);
+    };
+    border_mid(k[0], c01, c12, in0);
+    border_mid(k[1], c12, c20, in1);
+    border_mid(k[2], c20, c01, in2);
+    // Sub-patch centre from its corner normals and its three borders.
+    auto centre = [&](std::uint32_t sample, const Vec3& na, const Vec3& nb, const Vec3& nc,
+                      const PnBorderSums& ab, const PnBorderSums& bc, const PnBorderSums& ca) {
+      out.positions[sample] = (ab.inner + bc.inner + ca.inner) * (1.0 / 6.0);
+      out.normals[sample] = unit_or(na + nb + nc + ab.nm + bc.nm + ca.nm, na);
+    };
+    const PnBorderSums &h0a = half(e01, t[0]), &h0b = half(e20, t[0]);
+    const PnBorderSums &h1a = half(e01, t[1]), &h1b = half(e12, t[1]);
+    const PnBorderSums &h2a = half(e12, t[2]), &h2b = half(e20, t[2]);
+    centre(k[3], n[t[0]], c01.normal, c20.normal, h0a, in2, h0b);     // P0 M01 M20
+    centre(k[4], c01.normal, n[t[1]], c12.normal, h1a, h1b, in0);     // M01 P1 M12
+    centre(k[5], c20.normal, c12.normal, n[t[2]], in1, h2a, h2b);     // M20 M12 P2
+    centre(k[6], c01.normal, c12.normal, c20.normal, in0, in1, in2);  // M01 M12 M20
+  }
+}
+
+}  // namespace
+
+void build_subpatches(const ClothModel& m, const std::vector<Vec3>& x, const std::vector<Vec3>& n,
+                      SmoothingWorkspace& ws) {
+  // Four patches per face from its corners and its (controlled) edge midpoints (4.3.3), as
+  // PN triangles again; their borders are built once and shared.
+  for (int e = 0; e < m.edge_count(); ++e) {
+    const ClothEdge& edge = m.edges[e];
+    const EdgeControl& c = ws.edge[e];
+    ws.half[e][0] = pn_edge_curve(x[edge.v[0]], n[edge.v[0]], c.midpoint, c.normal);
+    ws.half[e][1] = pn_edge_curve(c.midpoint, c.normal, x[edge.v[1]], n[edge.v[1]]);
+  }
+  for (int f = 0; f < m.face_count(); ++f) {
+    const auto& t = m.faces[f];
+    const int e01 = m.face_edges[f][0], e12 = m.face_edges[f][1], e20 = m.face_edges[f][2];
+    const EdgeControl &c01 = ws.edge[e01], &c12 = ws.edge[e12], &c20 = ws.edge[e20];
+    auto& in = ws.inner[f];
+    in[0] = pn_edge_curve(c01.midpoint, c01.normal, c12.midpoint, c12.normal);
+    in[1] = pn_edge_curve(c12.midpoint, c12.normal, c20.midpoint, c20.normal);
+    in[2] = pn_edge_curve(c20.midpoint, c20.normal, c01.midpoint, c01.normal);
+    // The half of edge e from corner p to its midpoint, and from the midpoint to p.
+    auto from = [&](int e, int p) {
+      return m.edges[e].v[0] == p ? PnBorder{&ws.half[e][0], true}
+                                  : PnBorder{&ws.half[e][1], false};
+    };
+    auto to = [&](int e, int p) {
+      return m.edges[e].v[1] == p ? PnBorder{&ws.half[e][1], true}
+                                  : PnBorder{&ws.half[e][0], false};
+    };
+    auto& s = ws.sub[f];
+    assemble_pn_patch(from(e01, t[0]), {&in[2], false}, to(e20, t[0]), s[0]);  // P0 M01 M20
+    assemble_pn_patch(to(e01, t[1]), from(e12, t[1]), {&in[0], false}, s[1]);  // M01 P1 M12
+    assemble_pn_patch({&in[1], false}, to(e12, t[2]), from(e20, t[2]), s[2]);  // M20 M12 P2
+    assemble_pn_patch({&in[0], true}, {&in[1], true}, {&in[2], true}, s[3]);   // M01 M12 M20
+  }
+}
+
 void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
                   const SmoothingSettings& st, const std::vector<Vec3>& x, SmoothingWorkspace& ws,
                   ClothSurface& out) {
   face_normals(m, x, ws.face_normal);
   average_normals(m, ws.face_normal, ws.average_normal);
   const bool proposed = st.mode == SmoothingMode::Proposed;
+  const std::vector<Vec3>& particle_normal = proposed ? ws.controlled_normal : ws.average_normal;
   if (proposed) {
     controlled_normals(m, x, ws.face_normal, ws.average_normal, ws.edge_force,
                        ws.controlled_normal);
@@ -49,37 +146,19 @@ void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
       ws.edge[e] = control_edge_length(x[edge.v[0]], n[edge.v[0]], x[edge.v[1]], n[edge.v[1]],
                                        edge.rest_length, st.edge);
     }
-    // Four patches per face from its corners and its (controlled) edge midpoints (4.3.3),
-    // as PN triangles again; their borders are built once and shared.
     for (int e = 0; e < m.edge_count(); ++e) {
-      const ClothEdge& edge = m.edges[e];
-      const EdgeControl& c = ws.edge[e];
-      ws.half[e][0] = pn_edge_curve(x[edge.v[0]], n[edge.v[0]], c.midpoint, c.normal);
-      ws.half[e][1] = pn_edge_curve(c.midpoint, c.normal, x[edge.v[1]], n[edge.v[1]]);
+      out.positions[layout.edge_sample[e]] = ws.edge[e].midpoint;
+      out.normals[layout.edge_sample[e]] = ws.edge[e].normal;
     }
-    for (int f = 0; f < m.face_count(); ++f) {
-      const auto& t = m.faces[f];
-      const int e01 = m.face_edges[f][0], e12 = m.face_edges[f][1], e20 = m.face_edges[f][2];
-      const EdgeControl &c01 = ws.edge[e01], &c12 = ws.edge[e12], &c20 = ws.edge[e20];
-      auto& in = ws.inner[f];
-      in[0] = pn_edge_curve(c01.midpoint, c01.normal, c12.midpoint, c12.normal);
-      in[1] = pn_edge_curve(c12.midpoint, c12.normal, c20.midpoint, c20.normal);
-      in[2] = pn_edge_curve(c20.midpoint, c20.normal, c01.midpoint, c01.normal);
-      // The half of edge e from corner p to its midpoint, and from the midpoint to p.
-      auto from = [&](int e, int p) {
-        return m.edges[e].v[0] == p ? PnBorder{&ws.half[e][0], true}
-                                    : PnBorder{&ws.half[e][1], false};
-      };
-      auto to = [&](int e, int p) {
-        return m.edges[e].v[1] == p ? PnBorder{&ws.half[e][1], true}
-                                    : PnBorder{&ws.half[e][0], false};
-      };
-      auto& s = ws.sub[f];
-      assemble_pn_patch(from(e01, t[0]), {&in[2], false}, to(e20, t[0]), s[0]);  // P0 M01 M20
-      assemble_pn_patch(to(e01, t[1]), from(e12, t[1]), {&in[0], false}, s[1]);  // M01 P1 M12
-      assemble_pn_patch({&in[1], false}, to(e12, t[2]), from(e20, t[2]), s[2]);  // M20 M12 P2
-      assemble_pn_patch({&in[0], true}, {&in[1], true}, {&in[2], true}, s[3]);   // M01 M12 M20
+    for (int i = 0; i < m.particle_count(); ++i) {
+      out.positions[layout.particle_sample[i]] = x[i];
+      out.normals[layout.particle_sample[i]] = n[i];
     }
+    if (!layout.fan_points.empty()) {
+      fan18_points(m, layout, x, n, ws, out);
+      return;
+    }
+    build_subpatches(m, x, n, ws);
   } else {
     const std::vector<Vec3>& n = ws.average_normal;
     for (int f = 0; f < m.face_count(); ++f) {
@@ -88,7 +167,6 @@ void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
     }
   }
 
-  const std::vector<Vec3>& particle_normal = proposed ? ws.controlled_normal : ws.average_normal;
   const size_t count = layout.samples.size();
   for (size_t k = 0; k < count; ++k) {
     const SurfaceSample& s = layout.samples[k];
@@ -98,11 +176,7 @@ void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
         out.normals[k] = particle_normal[s.index];
         continue;
       case SurfaceSample::Kind::EdgeMidpoint:
-        if (proposed) {
-          out.positions[k] = ws.edge[s.index].midpoint;
-          out.normals[k] = ws.edge[s.index].normal;
-          continue;
-        }
+        if (proposed) continue;  // written above
         break;
       case SurfaceSample::Kind::Patch:
         break;

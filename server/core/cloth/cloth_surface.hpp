@@ -40,6 +40,9 @@ struct SmoothingWorkspace {
   std::vector<std::array<PnCurve, 3>> inner;
   std::vector<std::array<PnPatch, 4>> sub;  // per face: the four rebuilt sub-patches
   std::vector<PnPatch> coarse;              // per face: the single patch (PN-only)
+  // Fan18 needs of each half border only the sum of its two inner control points and its
+  // mid-edge normal (see fan18_points): per coarse edge, its two halves.
+  std::vector<std::array<PnBorderSums, 2>> half_sums;
 };
 
 /// The tessellated surface: positions and normals every frame; the triangles change only
@@ -52,6 +55,13 @@ struct ClothSurface {
 };
 
 ClothSurface make_surface(const TessellationLayout& layout);
+
+/// The proposed smoothing's four sub-patches per face (ws.sub, with their borders ws.half and
+/// ws.inner) from the corners and the controlled edges ws.edge, with particle normals `n`.
+/// smooth_cloth builds them for layouts with generic patch points (Grid); Fan18 evaluates
+/// its points from the borders directly, and this is its reference.
+void build_subpatches(const ClothModel& model, const std::vector<Vec3>& x,
+                      const std::vector<Vec3>& n, SmoothingWorkspace& ws);
 
 /// Smooths the coarse positions `x` into `surface`.  Allocates nothing.
 void smooth_cloth(const ClothModel& model, const TessellationLayout& layout,

@@ -13,7 +13,7 @@ struct ClothWorkspace {
 
   // The frame's inputs, resolved once per frame.
   std::vector<Vec3> pin_begin, pin_end;          // attachment targets at the frame's two ends
-  std::vector<BodyCapsule> capsules;            // at the current substep's end
+  std::vector<BodyCapsule> capsules;             // at the current substep's end
   std::vector<Vec3> capsule_v0, capsule_v1;      // endpoint velocities over the frame
   std::vector<int> candidates;                   // capsules near the cloth (broad phase)
   std::vector<Vec3> candidate_lo, candidate_hi;  // their boxes, grown by the contact reach

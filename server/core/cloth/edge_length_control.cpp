@@ -1,16 +1,52 @@
 #include "core/cloth/edge_length_control.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace kinedyn {
 
 namespace {
 
-double halves_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,
-                     const Vec3& mid, const Vec3& n) {
-  return border_length(pa, na, mid, n) + border_length(mid, n, pb, nb);
+/// The speeds c'(t) / 3 of the two halves pa -> m -> pb at the quadrature nodes (four per
+/// half), for the midpoint m with normal n: (1-t)² d0 + 2 (1-t) t d1 + t² d2, d_i the
+/// differences of consecutive control points (as in pn_triangle's bezier_length).
+void halves_speeds(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb, const Vec3& m,
+                   const Vec3& n, std::array<Vec3, 8>& out) {
+  const Vec3 c[2][4] = {{pa, pn_edge_control(pa, na, m), pn_edge_control(m, n, pa), m},
+                        {m, pn_edge_control(m, n, pb), pn_edge_control(pb, nb, m), pb}};
+  for (int half = 0; half < 2; ++half) {
+    const Vec3 d0 = c[half][1] - c[half][0], d1 = c[half][2] - c[half][1],
+               d2 = c[half][3] - c[half][2];
+    for (int q = 0; q < 4; ++q) {
+      const double t = kPnLengthNode[q], s = 1.0 - t;
+      out[4 * half + q] = d0 * (s * s) + d1 * (2.0 * s * t) + d2 * (t * t);
+    }
+  }
 }
+
+/// The length of the two halves as a function of eq. 4.5's h.  Every control point of the
+/// halves is affine in the midpoint p' = p + h n (the edge control points project along
+/// fixed corner normals), so each quadrature node's speed is a(q) + h b(q): built once per
+/// edge, a length costs eight norms instead of rebuilding four control points and curves.
+class HalvesLength {
+ public:
+  HalvesLength(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb, const Vec3& base,
+               const Vec3& n) {
+    halves_speeds(pa, na, pb, nb, base, n, a_);
+    halves_speeds(pa, na, pb, nb, base + n, n, b_);
+    for (int q = 0; q < 8; ++q) b_[q] -= a_[q];
+  }
+
+  double operator()(double h) const {
+    double len = 0.0;
+    for (int q = 0; q < 8; ++q) len += kPnLengthWeight[q & 3] * glm::length(a_[q] + b_[q] * h);
+    return 3.0 * len;
+  }
+
+ private:
+  std::array<Vec3, 8> a_, b_;
+};
 
 double polyline(const PnCurve& c, int segments) {
   double len = 0.0;
@@ -35,9 +71,7 @@ EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, 
   if (r.curve_length >= rest) return r;
   r.shortened = true;
 
-  auto length_at = [&](double h) {
-    return halves_length(pa, na, pb, nb, r.base + r.normal * h, r.normal);
-  };
+  const HalvesLength length_at(pa, na, pb, nb, r.base, r.normal);
   const double tol = st.tolerance * rest;
   double lo = 0.0, len_lo = length_at(0.0);
   if (len_lo >= rest - tol) {  // splitting alone already restores the length

@@ -33,23 +33,26 @@ void controlled_normals(const ClothModel& model, const std::vector<Vec3>& x,
     edge_force[e] = edge_elastic_force(model, model.edges[e], x);  // eq. 4.1, on v[0]
   // A floor far below any real force (N): keeps the weights defined, and equal, at rest.
   constexpr double kFloor = 1e-12;
-  for (int i = 0; i < model.particle_count(); ++i) {
-    Vec3 sum(0.0);
-    for (int k = model.particle_face_start[i]; k < model.particle_face_start[i + 1]; ++k) {
-      const int f = model.particle_faces[k];
-      const auto& t = model.faces[f];
-      const int corner = t[0] == i ? 0 : (t[1] == i ? 1 : 2);
-      // Face f's edges at corner k: from k to k+1, and from k+2 to k.
-      Vec3 fij(0.0);
-      for (int e_index : {model.face_edges[f][corner], model.face_edges[f][(corner + 2) % 3]}) {
-        const Vec3& on_v0 = edge_force[e_index];
-        fij += model.edges[e_index].v[0] == i ? on_v0 : -on_v0;  // eq. 4.4
-      }
-      sum += face_normal[f] * (glm::length(fij) + kFloor);
+  // Accumulated face by face (each particle still sums its faces in ascending order, as
+  // the particle's face list runs): per corner k of face f, f_i^j from its edges k→k+1 and
+  // k+2→k, each edge's force signed for the end it acts on (eq. 4.4).
+  for (int i = 0; i < model.particle_count(); ++i) out[i] = Vec3(0.0);
+  for (int f = 0; f < model.face_count(); ++f) {
+    const auto& t = model.faces[f];
+    const auto& fe = model.face_edges[f];
+    auto on = [&](int e, int i) {
+      return model.edges[e].v[0] == i ? edge_force[e] : -edge_force[e];
+    };
+    for (int corner = 0; corner < 3; ++corner) {
+      const int i = t[corner];
+      const Vec3 fij = on(fe[corner], i) + on(fe[(corner + 2) % 3], i);
+      out[i] += face_normal[f] * (glm::length(fij) + kFloor);
     }
+  }
+  for (int i = 0; i < model.particle_count(); ++i) {
     // Dividing by Σ|f| does not change the direction; only the normalisation matters.
-    const double l = glm::length(sum);
-    out[i] = l > 1e-300 ? sum / l : average[i];
+    const double l = glm::length(out[i]);
+    out[i] = l > 1e-300 ? out[i] / l : average[i];
   }
 }
 

@@ -4,42 +4,18 @@
 
 namespace kinedyn {
 
-namespace {
-
-/// Vlachos' edge control point near corner i on the edge to corner j: the point a third of
-/// the way along, projected onto corner i's tangent plane: (2 Pi + Pj - w_ij Ni) / 3 with
-/// w_ij = (Pj - Pi) · Ni.
-Vec3 edge_control(const Vec3& pi, const Vec3& ni, const Vec3& pj) {
-  return (2.0 * pi + pj - glm::dot(pj - pi, ni) * ni) * (1.0 / 3.0);
-}
-
-/// The mid-edge normal coefficient: Ni + Nj reflected across the plane perpendicular to the
-/// edge, h_ij = Ni + Nj - v_ij (Pj - Pi), v_ij = 2 (Pj - Pi) · (Ni + Nj) / |Pj - Pi|²,
-/// normalised.
-Vec3 edge_normal(const Vec3& pi, const Vec3& ni, const Vec3& pj, const Vec3& nj) {
-  const Vec3 d = pj - pi;
-  const double d2 = glm::dot(d, d);
-  Vec3 h = ni + nj;
-  if (d2 > 0.0) h -= d * (2.0 * glm::dot(d, h) / d2);
-  const double l2 = glm::dot(h, h);
-  // Opposite corner normals (h = 0) give no mid-edge preference: fall back to corner i's.
-  return l2 > 1e-24 ? h * (1.0 / std::sqrt(l2)) : ni;
-}
-
-}  // namespace
-
 void build_pn_patch(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& n0, const Vec3& n1,
                     const Vec3& n2, PnPatch& o) {
   auto& b = o.b;
   b[PnPatch::B300] = p0;
   b[PnPatch::B030] = p1;
   b[PnPatch::B003] = p2;
-  b[PnPatch::B210] = edge_control(p0, n0, p1);
-  b[PnPatch::B120] = edge_control(p1, n1, p0);
-  b[PnPatch::B021] = edge_control(p1, n1, p2);
-  b[PnPatch::B012] = edge_control(p2, n2, p1);
-  b[PnPatch::B102] = edge_control(p2, n2, p0);
-  b[PnPatch::B201] = edge_control(p0, n0, p2);
+  b[PnPatch::B210] = pn_edge_control(p0, n0, p1);
+  b[PnPatch::B120] = pn_edge_control(p1, n1, p0);
+  b[PnPatch::B021] = pn_edge_control(p1, n1, p2);
+  b[PnPatch::B012] = pn_edge_control(p2, n2, p1);
+  b[PnPatch::B102] = pn_edge_control(p2, n2, p0);
+  b[PnPatch::B201] = pn_edge_control(p0, n0, p2);
   const Vec3 e = (b[PnPatch::B210] + b[PnPatch::B120] + b[PnPatch::B021] + b[PnPatch::B012] +
                   b[PnPatch::B102] + b[PnPatch::B201]) *
                  (1.0 / 6.0);
@@ -48,9 +24,9 @@ void build_pn_patch(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& 
   o.n[PnPatch::N200] = n0;
   o.n[PnPatch::N020] = n1;
   o.n[PnPatch::N002] = n2;
-  o.n[PnPatch::N110] = edge_normal(p0, n0, p1, n1);
-  o.n[PnPatch::N011] = edge_normal(p1, n1, p2, n2);
-  o.n[PnPatch::N101] = edge_normal(p2, n2, p0, n0);
+  o.n[PnPatch::N110] = pn_edge_normal(p0, n0, p1, n1);
+  o.n[PnPatch::N011] = pn_edge_normal(p1, n1, p2, n2);
+  o.n[PnPatch::N101] = pn_edge_normal(p2, n2, p0, n0);
 }
 
 void assemble_pn_patch(const PnBorder& ab, const PnBorder& bc, const PnBorder& ca, PnPatch& o) {
@@ -145,15 +121,6 @@ Vec3 pn_normal(const PnPatch& p, const PnSparseWeights& w) {
   return l2 > 0.0 ? r * (1.0 / std::sqrt(l2)) : p.n[PnPatch::N200];
 }
 
-PnCurve pn_edge_curve(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb) {
-  PnCurve c;
-  c.c = {pa, edge_control(pa, na, pb), edge_control(pb, nb, pa), pb};
-  c.na = na;
-  c.nb = nb;
-  c.nm = edge_normal(pa, na, pb, nb);
-  return c;
-}
-
 Vec3 curve_point(const PnCurve& k, double t) {
   const double s = 1.0 - t;
   return k.c[0] * (s * s * s) + k.c[1] * (3.0 * s * s * t) + k.c[2] * (3.0 * s * t * t) +
@@ -172,14 +139,10 @@ namespace {
 double bezier_length(const Vec3& c0, const Vec3& c1, const Vec3& c2, const Vec3& c3) {
   // c'(t) = 3 [(1-t)² d0 + 2 (1-t) t d1 + t² d2], d_i = c_{i+1} - c_i.
   const Vec3 d0 = c1 - c0, d1 = c2 - c1, d2 = c3 - c2;
-  static constexpr double kNode[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
-                                      0.9305681557970263};
-  static constexpr double kWeight[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
-                                        0.1739274225687269};
   double len = 0.0;
   for (int q = 0; q < 4; ++q) {
-    const double t = kNode[q], s = 1.0 - t;
-    len += kWeight[q] * glm::length(d0 * (s * s) + d1 * (2.0 * s * t) + d2 * (t * t));
+    const double t = kPnLengthNode[q], s = 1.0 - t;
+    len += kPnLengthWeight[q] * glm::length(d0 * (s * s) + d1 * (2.0 * s * t) + d2 * (t * t));
   }
   return 3.0 * len;
 }
@@ -189,7 +152,7 @@ double bezier_length(const Vec3& c0, const Vec3& c1, const Vec3& c2, const Vec3&
 double curve_length(const PnCurve& k) { return bezier_length(k.c[0], k.c[1], k.c[2], k.c[3]); }
 
 double border_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb) {
-  return bezier_length(pa, edge_control(pa, na, pb), edge_control(pb, nb, pa), pb);
+  return bezier_length(pa, pn_edge_control(pa, na, pb), pn_edge_control(pb, nb, pa), pb);
 }
 
 }  // namespace kinedyn

@@ -5,6 +5,7 @@
 // on corner 2.  A patch's border curve between two corners depends only on those corners,
 // so neighbouring patches meet without cracks (pn_edge_curve is that curve).
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 #include "core/math/types.hpp"
@@ -55,7 +56,50 @@ struct PnCurve {
   std::array<Vec3, 4> c;
   Vec3 na{0.0}, nm{0.0}, nb{0.0};
 };
-PnCurve pn_edge_curve(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb);
+
+/// Vlachos' edge control point near corner i on the edge to corner j: the point a third of
+/// the way along, projected onto corner i's tangent plane: (2 Pi + Pj - w_ij Ni) / 3 with
+/// w_ij = (Pj - Pi) · Ni.  (Inline: the smoothing evaluates about a thousand per frame.)
+inline Vec3 pn_edge_control(const Vec3& pi, const Vec3& ni, const Vec3& pj) {
+  return (2.0 * pi + pj - glm::dot(pj - pi, ni) * ni) * (1.0 / 3.0);
+}
+
+/// The mid-edge normal coefficient: Ni + Nj reflected across the plane perpendicular to the
+/// edge, h_ij = Ni + Nj - v_ij (Pj - Pi), v_ij = 2 (Pj - Pi) · (Ni + Nj) / |Pj - Pi|²,
+/// normalised.  Symmetric in the edge's two ends.
+inline Vec3 pn_edge_normal(const Vec3& pi, const Vec3& ni, const Vec3& pj, const Vec3& nj) {
+  const Vec3 d = pj - pi;
+  const double d2 = glm::dot(d, d);
+  Vec3 h = ni + nj;
+  if (d2 > 0.0) h -= d * (2.0 * glm::dot(d, h) / d2);
+  const double l2 = glm::dot(h, h);
+  // Opposite corner normals (h = 0) give no mid-edge preference: fall back to corner i's.
+  return l2 > 1e-24 ? h * (1.0 / std::sqrt(l2)) : ni;
+}
+
+inline PnCurve pn_edge_curve(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb) {
+  PnCurve c;
+  c.c = {pa, pn_edge_control(pa, na, pb), pn_edge_control(pb, nb, pa), pb};
+  c.na = na;
+  c.nb = nb;
+  c.nm = pn_edge_normal(pa, na, pb, nb);
+  return c;
+}
+
+/// What a patch's centre and a border's midpoint need of a border curve, the same seen from
+/// either end: the sum c1 + c2 of its inner control points and its mid-edge normal.  A
+/// patch's centre is the mean of its borders' inner control points (E of Vlachos' b111:
+/// the corners' Bernstein weight cancels there), its normal ∝ Σ corner normals + Σ mid-edge
+/// normals; a border's midpoint is (c0 + c3 + 3 (c1 + c2)) / 8, its normal
+/// ∝ na + nm + nb.
+struct PnBorderSums {
+  Vec3 inner{0.0};
+  Vec3 nm{0.0};
+};
+inline PnBorderSums pn_border_sums(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb) {
+  return {pn_edge_control(pa, na, pb) + pn_edge_control(pb, nb, pa),
+          pn_edge_normal(pa, na, pb, nb)};
+}
 
 /// A border curve as one patch sees it: `forward` when it runs from the patch's earlier
 /// corner to the later one (A→B, B→C, C→A), reversed otherwise.
@@ -69,6 +113,11 @@ struct PnBorder {
 void assemble_pn_patch(const PnBorder& ab, const PnBorder& bc, const PnBorder& ca, PnPatch& out);
 Vec3 curve_point(const PnCurve& curve, double t);
 Vec3 curve_normal(const PnCurve& curve, double t);  // unit
+/// The 4-point Gauss–Legendre rule on [0, 1] that curve_length uses.
+inline constexpr double kPnLengthNode[4] = {0.0694318442029737, 0.3300094782075719,
+                                            0.6699905217924281, 0.9305681557970263};
+inline constexpr double kPnLengthWeight[4] = {0.1739274225687269, 0.3260725774312731,
+                                              0.3260725774312731, 0.1739274225687269};
 /// Arc length by 4-point Gauss–Legendre quadrature of the speed |c'(t)| (exact enough for
 /// the smooth cubic borders: the dissertation sums chord lengths to the same end, 4.3.3).
 double curve_length(const PnCurve& curve);

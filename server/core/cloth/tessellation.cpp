@@ -147,6 +147,7 @@ void build_fan18(const ClothModel& m, TessellationLayout& out) {
     fan(c1, {m01, p1, m12, q01_12});
     fan(c2, {m20, q12_20, m12, p2});
     fan(c3, {m01, q01_12, m12, q12_20, m20, q20_01});
+    out.fan_points.push_back({q01_12, q12_20, q20_01, c0, c1, c2, c3});
   }
 }
 
@@ -163,6 +164,15 @@ TessellationLayout build_tessellation(const ClothModel& model, const Tessellatio
       throw Error("tessellation level must be in 1..16, got " + std::to_string(o.level));
     build_grid(model, o.level, out);
     out.triangles_per_face = 4 * o.level * o.level;
+  }
+  out.particle_sample.assign(model.particle_count(), 0);
+  out.edge_sample.assign(model.edge_count(), 0);
+  for (size_t k = 0; k < out.samples.size(); ++k) {
+    const SurfaceSample& s = out.samples[k];
+    if (s.kind == SurfaceSample::Kind::Particle)
+      out.particle_sample[s.index] = static_cast<std::uint32_t>(k);
+    if (s.kind == SurfaceSample::Kind::EdgeMidpoint)
+      out.edge_sample[s.index] = static_cast<std::uint32_t>(k);
   }
   return out;
 }

@@ -43,6 +43,12 @@ struct TessellationLayout {
   int triangles_per_face = 0;
   std::vector<SurfaceSample> samples;
   std::vector<std::array<std::uint32_t, 3>> triangles;
+  // The sample of each particle and of each coarse edge's midpoint (both schemes have one).
+  std::vector<std::uint32_t> particle_sample, edge_sample;
+  // Fan18 only (empty for Grid): per face, the samples of its seven interior points, which
+  // the proposed smoothing evaluates straight from the sub-patch borders: the midpoints of
+  // the inner edges M01→M12, M12→M20, M20→M01, then the centres of sub-patches 0..3.
+  std::vector<std::array<std::uint32_t, 7>> fan_points;
 };
 
 /// Throws kinedyn::Error when the options are out of range.
