@@ -113,9 +113,15 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
       const Vec3 dc = centroid - (cap.p0 + (cap.p1 - cap.p0) * tc);
       const double reach_c = cap.radius + std::sqrt(rho2);
       if (glm::dot(dc, dc) >= reach_c * reach_c) continue;
+      const double band = cap.radius + st.collision_margin + st.contact_distance;
+      // Exact reject before the segment–triangle query: both axis ends on one side of the
+      // face's plane, farther from it than the band (no point of the face is nearer).
+      const Vec3 fn = glm::cross(b - a, e - a);
+      const double dp = glm::dot(cap.p0 - a, fn), dq = glm::dot(cap.p1 - a, fn);
+      const double d_min = std::min(std::abs(dp), std::abs(dq));
+      if (dp * dq > 0.0 && d_min * d_min >= band * band * glm::dot(fn, fn)) continue;
       Vec3 on_axis, on_face;
       const double dist2 = closest_segment_triangle(cap.p0, cap.p1, a, b, e, on_axis, on_face);
-      const double band = cap.radius + st.collision_margin + st.contact_distance;
       if (dist2 >= band * band) continue;  // the face neither enters nor touches the solid
       const double dist = std::sqrt(dist2);
       Vec3 normal;

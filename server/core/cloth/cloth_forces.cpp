@@ -20,13 +20,14 @@ bool bending_forces(double k_bend, double rest_bend, const Vec3& x1, const Vec3&
   const double e_2 = glm::dot(e, e);
   if (!(l1 > 1e-12) || !(l2 > 1e-12) || !(e_2 > 1e-24)) return false;
   const double le = std::sqrt(e_2);
-  const double cos_theta = glm::dot(n1, n2) / (l1 * l2);
+  const double inv_l1 = 1.0 / l1, inv_l2 = 1.0 / l2;  // multiplications, not divisions, below
+  const double cos_theta = glm::dot(n1, n2) * (inv_l1 * inv_l2);
   double sin_half = std::sqrt(std::max(0.0, 0.5 * (1.0 - cos_theta)));
   if (glm::dot(glm::cross(n1, n2), e) < 0.0) sin_half = -sin_half;
   // With sin(θ/2) signed by (n1 × n2) · e, this drives it back towards its rest value.
   const double magnitude = k_bend * e_2 / (l1 + l2) * (sin_half - rest_bend);
-  const Vec3 a = n1 / (l1 * l1), b = n2 / (l2 * l2);  // N / |N|²
-  const Vec3 e_unit = e / le;
+  const Vec3 a = n1 * (inv_l1 * inv_l1), b = n2 * (inv_l2 * inv_l2);  // N / |N|²
+  const Vec3 e_unit = e * (1.0 / le);
   const Vec3 u1 = a * le, u2 = b * le;
   const Vec3 u3 = a * glm::dot(x1 - x4, e_unit) + b * glm::dot(x2 - x4, e_unit);
   const Vec3 u4 = -(u1 + u2 + u3);  // the four modes sum to zero
@@ -54,7 +55,7 @@ void cloth_accelerations(const ClothModel& model, const ClothStepSettings& setti
     const Vec3 d = x[b] - x[a];
     const double len = glm::length(d);
     if (len > 1e-300) {
-      const Vec3 u = d / len;
+      const Vec3 u = d * (1.0 / len);
       // Eq. 4.1 plus damping of the edge's rate of stretch.
       const double f =
           mat.k_elastic * (len - e.rest_length) + mat.edge_damping * glm::dot(v[b] - v[a], u);

@@ -27,25 +27,35 @@ void halves_speeds(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& n
 
 /// The length of the two halves as a function of eq. 4.5's h.  Every control point of the
 /// halves is affine in the midpoint p' = p + h n (the edge control points project along
-/// fixed corner normals), so each quadrature node's speed is a(q) + h b(q): built once per
-/// edge, a length costs eight norms instead of rebuilding four control points and curves.
+/// fixed corner normals), so each quadrature node's speed is a + h b, and its weighted
+/// norm w |a + h b| = sqrt(w² (a·a + 2 h a·b + h² b·b)): built once per edge, a length
+/// costs eight square roots instead of rebuilding four control points and curves.  (Where
+/// a speed nearly vanishes the expanded square loses digits, but only to ~1e-8 of the
+/// speed: far inside the control's 0.5 % tolerance.)
 class HalvesLength {
  public:
   HalvesLength(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb, const Vec3& base,
                const Vec3& n) {
-    halves_speeds(pa, na, pb, nb, base, n, a_);
-    halves_speeds(pa, na, pb, nb, base + n, n, b_);
-    for (int q = 0; q < 8; ++q) b_[q] -= a_[q];
+    std::array<Vec3, 8> a, b;
+    halves_speeds(pa, na, pb, nb, base, n, a);
+    halves_speeds(pa, na, pb, nb, base + n, n, b);
+    for (int q = 0; q < 8; ++q) {
+      const double w2 = kPnLengthWeight[q & 3] * kPnLengthWeight[q & 3];
+      const Vec3 d = b[q] - a[q];
+      aa_[q] = w2 * glm::dot(a[q], a[q]);
+      ab_[q] = 2.0 * w2 * glm::dot(a[q], d);
+      bb_[q] = w2 * glm::dot(d, d);
+    }
   }
 
   double operator()(double h) const {
     double len = 0.0;
-    for (int q = 0; q < 8; ++q) len += kPnLengthWeight[q & 3] * glm::length(a_[q] + b_[q] * h);
+    for (int q = 0; q < 8; ++q) len += std::sqrt(std::max(0.0, aa_[q] + h * (ab_[q] + h * bb_[q])));
     return 3.0 * len;
   }
 
  private:
-  std::array<Vec3, 8> a_, b_;
+  std::array<double, 8> aa_, ab_, bb_;
 };
 
 double polyline(const PnCurve& c, int segments) {
@@ -65,8 +75,11 @@ EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, 
                                 double rest, const EdgeControlSettings& st) {
   const PnCurve curve = pn_edge_curve(pa, na, pb, nb);
   EdgeControl r;
-  r.base = r.midpoint = curve_point(curve, 0.5);
-  r.normal = curve_normal(curve, 0.5);
+  // The curve's midpoint and its normal there (curve_point / curve_normal at t = 1/2).
+  r.base = r.midpoint = (curve.c[0] + curve.c[3] + 3.0 * (curve.c[1] + curve.c[2])) * 0.125;
+  const Vec3 nm = curve.na + curve.nm + curve.nb;
+  const double nm_len = glm::length(nm);
+  r.normal = nm_len > 0.0 ? nm * (1.0 / nm_len) : curve.na;
   r.curve_length = r.controlled_length = curve_length(curve);
   if (r.curve_length >= rest) return r;
   r.shortened = true;

@@ -120,7 +120,19 @@ inline constexpr double kPnLengthWeight[4] = {0.1739274225687269, 0.326072577431
                                               0.3260725774312731, 0.1739274225687269};
 /// Arc length by 4-point Gauss–Legendre quadrature of the speed |c'(t)| (exact enough for
 /// the smooth cubic borders: the dissertation sums chord lengths to the same end, 4.3.3).
-double curve_length(const PnCurve& curve);
+inline double pn_bezier_length(const Vec3& c0, const Vec3& c1, const Vec3& c2, const Vec3& c3) {
+  // c'(t) = 3 [(1-t)² d0 + 2 (1-t) t d1 + t² d2], d_i = c_{i+1} - c_i.
+  const Vec3 d0 = c1 - c0, d1 = c2 - c1, d2 = c3 - c2;
+  double len = 0.0;
+  for (int q = 0; q < 4; ++q) {
+    const double t = kPnLengthNode[q], s = 1.0 - t;
+    len += kPnLengthWeight[q] * glm::length(d0 * (s * s) + d1 * (2.0 * s * t) + d2 * (t * t));
+  }
+  return 3.0 * len;
+}
+inline double curve_length(const PnCurve& k) {
+  return pn_bezier_length(k.c[0], k.c[1], k.c[2], k.c[3]);
+}
 /// The length of the border from (pa, na) to (pb, nb) without building its normals.
 double border_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb);
 
