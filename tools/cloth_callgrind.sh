@@ -34,6 +34,7 @@ for line in sys.stdin:
 frames = calls["advance_cloth"]
 for name, label in stages:
     if name in cost:
-        print(f"{label:34s} {cost[name] / frames:12,.0f} Ir/frame  ({calls[name] / frames:g} calls/frame)")
+        per = f"  ({calls[name] / frames:g} calls/frame)" if calls[name] else ""
+        print(f"{label:34s} {cost[name] / frames:12,.0f} Ir/frame{per}")
 '
 rm -f "$out"

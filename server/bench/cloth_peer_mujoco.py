@@ -4,6 +4,8 @@ capsules, 3 steps per 1/30 s frame, on this machine.  Optional: needs `pip insta
 in the venv (not in requirements.txt).
 
     .venv/bin/python server/bench/cloth_peer_mujoco.py
+    (or a throwaway venv: python3 -m venv /tmp/mj && /tmp/mj/bin/pip install mujoco numpy &&
+     PYTHONPATH=clients/python /tmp/mj/bin/python server/bench/cloth_peer_mujoco.py)
 """
 
 import sys
@@ -64,6 +66,18 @@ def main():
     print(f"mujoco {mujoco.__version__} flexcomp skirt: {model.nflexvert} vertices, "
           f"{model.nflexelem} triangles, 3 steps per frame: median {np.median(times):.3f} ms, "
           f"mean {times.mean():.3f} ms per 1/30 s frame (thread CPU time)")
+    # Ours in the same run, same mesh and body: the whole frame (3 substeps, collision,
+    # smoothing, tessellation), timed inside the core (thread CPU time).
+    standing = core.BodyState(body)
+    for _ in range(30):
+        sim.step(standing)
+    ours = []
+    for _ in range(frames):
+        sim.step(standing)
+        ours.append(sim.last_timings["total_ms"])
+    ours = np.array(ours)
+    print(f"kinedyn skirt, same run: {skirt.particle_count} particles, whole frame: median "
+          f"{np.median(ours):.3f} ms, mean {ours.mean():.3f} ms per 1/30 s frame (thread CPU time)")
 
 
 if __name__ == "__main__":
