@@ -101,6 +101,34 @@ def test_segment_transforms_match_the_skeleton_chain():
         np.testing.assert_allclose(quaternion_matrices(wq[n]), rot, atol=1e-12)
 
 
+def test_what_acted_is_held_for_a_second_of_frames():
+    from kinedyn.viewer.wire import HOLD_TICKS, Hold
+
+    hold = Hold()
+    quiet = {"id": 1, "passive": False, "arms": False, "back": False, "pelvis": False}
+    stress = np.zeros((18, 4))
+    stress[5] = [0, 0, 30, 1.2]  # 30 N·m at the right forearm's joint
+    assert hold.update(10, quiet, np.zeros((18, 4))) is None  # nothing acted yet
+    assert hold.update(11, {**quiet, "arms": True}, stress) is None  # acting now: nothing held
+    assert hold.update(12, {**quiet, "back": True}, stress * 0.5) is None
+    held = hold.update(13, quiet, np.zeros((18, 4)))
+    assert held["flags"] == {"passive": False, "arms": True, "back": True, "pelvis": False}
+    np.testing.assert_array_equal(held["stress"], stress)  # the strongest stress of the burst
+    assert hold.update(12 + HOLD_TICKS, quiet, None) is not None
+    assert hold.update(13 + HOLD_TICKS, quiet, None) is None  # a second later: gone
+
+
+@pytest.mark.skipif(shutil.which("node") is None, reason="node is absent")
+def test_the_pages_snapshot_interpolation():
+    """clients/web/tests/interp.test.mjs: the render time a fixed delay behind, late frames,
+    frames that stop, segment blends (node's own test runner, no packages needed)."""
+    r = subprocess.run(
+        ["node", "--test", "tests/interp.test.mjs"], cwd=WEB, capture_output=True, text=True, timeout=60
+    )
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    assert "# pass 5" in r.stdout and "# fail 0" in r.stdout
+
+
 def test_unknown_view_options_are_clear_errors(server, tmp_path):
     r = subprocess.run(
         [sys.executable, "-m", "kinedyn", "view", "--server", server.address, "--world", "999999",

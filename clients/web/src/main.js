@@ -121,7 +121,9 @@ function onFrame(data) {
   }
   for (const d of f.diag) {
     const c = f.chars.find((x) => x.id === d.id);
-    if (d.stress !== undefined && c) d.stressVectors = f.f32(d.stress, 4 * scene.models[c.model].segments.length).slice();
+    const n = c ? 4 * scene.models[c.model].segments.length : 0;
+    if (d.stress !== undefined && c) d.stressVectors = f.f32(d.stress, n).slice();
+    if (d.held && d.held.stress !== undefined && c) d.held.stressVectors = f.f32(d.held.stress, n).slice();
   }
   delete f.f32;
   delete f.u32;

@@ -26,6 +26,14 @@ export function stressColour(ratio, out = new THREE.Color()) {
   return out.setHSL((1 - r) * 0.33, 1, 0.5);
 }
 
+const HOLD_S = 0.6;
+
+function hasStress(v) {
+  if (!v) return false;
+  for (let o = 4; o < v.length; o += 4) if (Math.hypot(v[o], v[o + 1], v[o + 2]) >= 1) return true;
+  return false;
+}
+
 export class Scene {
   constructor(canvas) {
     // No MSAA and cheap materials: the page must stay smooth on software rasterizers
@@ -99,6 +107,8 @@ export class Scene {
 
   // Everything drawn from the figures' current poses and diagnostics (once per render).
   update(diagnostics) {
+    const current = diagnostics;
+    diagnostics = this.held(diagnostics);
     const byModel = new Map();
     for (const f of this.characters.values()) {
       if (!f.transforms) continue;
@@ -112,7 +122,28 @@ export class Scene {
       batch.draw(figures, diagnostics, this.overlays);
     }
     this.arrows.draw(this.overlays.stress ? [...this.characters.values()] : [], diagnostics);
-    this.balance.draw(this.overlays.balance ? [...this.characters.values()] : [], diagnostics);
+    this.balance.draw(this.overlays.balance ? [...this.characters.values()] : [], current);
+  }
+
+  // Controls and stress often act for a few ticks only (a push, 0.2 s): what acted is kept on
+  // screen for HOLD_S after it stopped, so a person (or a screenshot) sees it.
+  held(diagnostics) {
+    const now = performance.now() / 1000;
+    const out = new Map();
+    for (const [id, d] of diagnostics) {
+      const f = this.characters.get(id);
+      const active = d.passive || d.arms || d.back || d.pelvis || hasStress(d.stressVectors);
+      if (f && active) f.held = { d, until: now + HOLD_S };
+      // The relay's hold covers frames this page never got (flow control drops stale ones).
+      else if (f && d.held) f.held = { d: { ...d.held, stressVectors: d.held.stressVectors }, until: now + HOLD_S };
+      if (f && !active && f.held && now < f.held.until) {
+        const h = f.held.d;
+        out.set(id, { ...d, passive: h.passive, arms: h.arms, back: h.back, pelvis: h.pelvis, stressVectors: h.stressVectors });
+      } else {
+        out.set(id, d);
+      }
+    }
+    return out;
   }
 
   // The segment under a canvas point: {figure, segment, point (world)} or null.

@@ -37,6 +37,15 @@ try {
       triangles: [...window.kinedyn.scene.garments.values()].reduce((n, g) => n + (g.geometry.index ? g.geometry.index.count / 3 : 0), 0) };
   });
   const dt = (end.t - start.t) / 1000;
+  if (shot && process.env.SHOT_PUSH) {
+    // A character of the viewer's own (warm colours) pushed in the chest: stress arrows, arm
+    // control and a tipping support polygon for the picture.
+    const r = await page.evaluate(() => window.kinedyn.send({ op: 'spawn', position: [0, 0, 1.6], garment: 'skirt' }));
+    await page.waitForTimeout(2500);
+    await page.evaluate((id) => window.kinedyn.send({ op: 'push', character: id, segment: 'chest', impulse: [0, 0, -40], point: [0, 0.1, 0.1] }), r.character);
+    await page.waitForFunction((id) => window.kinedyn.state.events.some((e) => e.kind === 'IMPULSE_RECEIVED' && e.character === id), r.character);
+    await page.waitForTimeout(Number(process.env.SHOT_PUSH));
+  }
   if (shot) await page.screenshot({ path: shot });
   console.log(JSON.stringify({
     seconds: dt, fps: (end.r - start.r) / dt, frames_per_s: (end.f - start.f) / dt,

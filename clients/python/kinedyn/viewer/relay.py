@@ -30,7 +30,7 @@ from kinedyn._proto.v1 import frames_pb2
 from kinedyn.client import KinedynError
 from kinedyn.client.frames import TopologyCache, frame_from_message
 from kinedyn.paths import DATA_DIR, REPO_ROOT
-from kinedyn.viewer.wire import ModelInfo, encode_frame
+from kinedyn.viewer.wire import Hold, ModelInfo, encode_frame
 
 DEFAULT_STATIC = REPO_ROOT / "clients" / "web" / "dist"
 MAX_IMPULSE = 60.0  # N·s: the largest push a tab may send (the page caps its drags at this)
@@ -130,13 +130,14 @@ class Relay:
 
     def _read(self, stream) -> None:
         topology = TopologyCache()
+        hold = Hold()
         try:
             while True:
                 raw = stream.next_raw()
                 message = frames_pb2.Frame.FromString(raw)
                 frame = frame_from_message(message, len(raw), topology)
                 try:
-                    data = encode_frame(frame, message, self.models, self.model_for)
+                    data = encode_frame(frame, message, self.models, self.model_for, hold=hold)
                 except Exception as exc:  # a frame the relay cannot draw: said once, then skipped
                     self.encode_errors += 1
                     if self.encode_errors == 1:

@@ -19,7 +19,9 @@ gets every segment's world transform and only interpolates:
                             "poly" [[x, z], ...], "passive", "arms", "back", "pelvis", "regime",
                             "fell", "max_ratio", "stress": offset of S × 4 float32: the joint's
                             stress torque (eq. 2.9) as a world vector, N·m, and the largest
-                            |τ| / available torque (eq. 2.2) of its DOFs}],
+                            |τ| / available torque (eq. 2.2) of its DOFs,
+                            "held": {"passive", "arms", "back", "pelvis", "stress"}: what
+                            acted in the last second, while nothing acts now (Hold)}],
               "events":   [Event.to_json()]}
 
 Text messages are JSON: {"type": "hello" | "stats" | "reply" | "owned" | "models" | "events" |
@@ -135,7 +137,47 @@ def unpack(message: bytes) -> tuple[dict, bytes]:
     return json.loads(message[4 : 4 + h]), message[4 + h :]
 
 
-def encode_frame(frame, message, models: dict, model_for, relay_ms: float | None = None) -> bytes:
+HOLD_TICKS = 30  # what acted is repeated for a second at 30 Hz (Hold)
+
+
+class Hold:
+    """The controls and the stress arrows a character showed lately, kept for HOLD_TICKS ticks.
+
+    They often act for a few ticks only (a push: 0.2 s), and a tab under flow control may not
+    get those frames; each frame repeats them as "held" (the controls that acted, the strongest
+    stress) until HOLD_TICKS after they stopped."""
+
+    def __init__(self):
+        self.by_character = {}  # id → [until tick, flags dict, stress (S, 4) or None, its size]
+
+    def update(self, tick: int, entry: dict, stress) -> dict | None:
+        flags = {k: bool(entry[k]) for k in ("passive", "arms", "back", "pelvis")}
+        size = 0.0
+        if stress is not None:
+            norms = np.linalg.norm(stress[1:, :3], axis=1)
+            size = float(norms.max()) if (norms >= 1.0).any() else 0.0
+        held = self.by_character.get(entry["id"])
+        if held is not None and tick > held[0]:
+            held = None
+        if any(flags.values()) or size > 0:
+            if held is None:
+                held = [0, dict.fromkeys(flags, False), None, 0.0]
+            held[0] = tick + HOLD_TICKS
+            for k, v in flags.items():
+                held[1][k] = held[1][k] or v
+            if size > held[3]:
+                held[2], held[3] = stress, size
+            self.by_character[entry["id"]] = held
+            return None
+        if held is None:
+            self.by_character.pop(entry["id"], None)
+            return None
+        return {"flags": held[1], "stress": held[2]}
+
+
+def encode_frame(
+    frame, message, models: dict, model_for, relay_ms: float | None = None, hold: Hold | None = None
+) -> bytes:
     """A kinedyn.client Frame (and the kinedyn.v1.Frame `message` it came from, for the garments'
     triangles, sent only when they change) → the binary message.  `models`: name → ModelInfo;
     `model_for(name)` loads one not yet known."""
@@ -191,10 +233,17 @@ def encode_frame(frame, message, models: dict, model_for, relay_ms: float | None
             "fell": m.fell,
             "max_ratio": round(m.max_stress_ratio, 4),
         }
+        stress = None
         if d.character_id in segs_of and len(d.joint_stress):
             info, q = segs_of[d.character_id]
             ratio = np.frombuffer(m.stress_ratio, dtype="<f4")
-            entry["stress"] = blob.add(joint_stress_vectors(info, q, d.joint_stress, ratio), "<f4")
+            stress = joint_stress_vectors(info, q, d.joint_stress, ratio)
+            entry["stress"] = blob.add(stress, "<f4")
+        held = hold.update(frame.tick, entry, stress) if hold is not None else None
+        if held is not None:
+            entry["held"] = dict(held["flags"])
+            if held["stress"] is not None:
+                entry["held"]["stress"] = blob.add(held["stress"], "<f4")
         diag.append(entry)
     header = {
         "type": "frame",
