@@ -63,9 +63,11 @@ def main():
             mujoco.mj_step(model, data)
         times.append(time.thread_time() - t0)
     times = np.array(times) * 1e3
-    print(f"mujoco {mujoco.__version__} flexcomp skirt: {model.nflexvert} vertices, "
-          f"{model.nflexelem} triangles, 3 steps per frame: median {np.median(times):.3f} ms, "
-          f"mean {times.mean():.3f} ms per 1/30 s frame (thread CPU time)")
+    print(
+        f"mujoco {mujoco.__version__} flexcomp skirt: {model.nflexvert} vertices, "
+        f"{model.nflexelem} triangles, 3 steps per frame: median {np.median(times):.3f} ms, "
+        f"mean {times.mean():.3f} ms per 1/30 s frame (thread CPU time)"
+    )
     # Ours in the same run, same mesh and body: the whole frame (3 substeps, collision,
     # smoothing, tessellation), timed inside the core (thread CPU time).
     standing = core.BodyState(body)
@@ -76,8 +78,10 @@ def main():
         sim.step(standing)
         ours.append(sim.last_timings["total_ms"])
     ours = np.array(ours)
-    print(f"kinedyn skirt, same run: {skirt.particle_count} particles, whole frame: median "
-          f"{np.median(ours):.3f} ms, mean {ours.mean():.3f} ms per 1/30 s frame (thread CPU time)")
+    print(
+        f"kinedyn skirt, same run: {skirt.particle_count} particles, whole frame: median "
+        f"{np.median(ours):.3f} ms, mean {ours.mean():.3f} ms per 1/30 s frame (thread CPU time)"
+    )
 
 
 if __name__ == "__main__":
