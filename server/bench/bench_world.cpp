@@ -38,8 +38,9 @@ CharacterFactory& factory() {
 
 // A world of n characters standing on a 1.5 m grid, every (n / skirts)-th in a skirt, after its
 // first tick.
-std::unique_ptr<World> populated(int n, ThreadPool* pool, int skirts = 0) {
+std::unique_ptr<World> populated(int n, ThreadPool* pool, int skirts = 0, bool rest = false) {
   WorldSettings s;
+  s.rest_idle_characters = rest;
   s.max_characters = n;
   auto w = std::make_unique<World>(1, "bench", s, pool);
   const int every = skirts > 0 ? std::max(1, n / skirts) : 0;
@@ -64,13 +65,17 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
-// One real tick of n characters, `skirts` of them in skirts; wall time per tick.
+// One real tick of n characters, `skirts` of them in skirts; wall time per tick.  Every
+// character is stepped (resting off: the cost of a crowd that is all in motion); with
+// range(2) = 1, idle characters rest (character_rest.hpp) after a warm-up of 2 s.
 void BM_WorldTick(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const int skirts = static_cast<int>(st.range(1));
+  const bool rest = st.range(2) != 0;
   ThreadPool pool(kThreads);
-  auto w = populated(n, &pool, skirts);
-  for (int i = 0; i < 3; ++i) w->tick(nullptr);  // warm-up: buffers at their working sizes
+  auto w = populated(n, &pool, skirts, rest);
+  // Warm-up: buffers at their working sizes (and, resting, the idle characters at rest).
+  for (int i = 0, warm = rest ? 60 : 3; i < warm; ++i) w->tick(nullptr);
   std::vector<double> ms;
   for (auto _ : st) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -85,15 +90,19 @@ void BM_WorldTick(benchmark::State& st) {
   st.counters["p50_ms"] = percentile(ms, 0.50);
   st.counters["p99_ms"] = percentile(ms, 0.99);
   st.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
+  st.counters["resting"] = w->resting_count();
 }
 BENCHMARK(BM_WorldTick)
-    ->Args({100, 0})
-    ->Args({250, 0})
-    ->Args({500, 0})
-    ->Args({1000, 0})
-    ->Args({250, 250})
-    ->Args({500, 250})
-    ->Args({1000, 250})
+    ->ArgNames({"characters", "skirts", "rest"})
+    ->Args({100, 0, 0})
+    ->Args({250, 0, 0})
+    ->Args({500, 0, 0})
+    ->Args({1000, 0, 0})
+    ->Args({250, 250, 0})
+    ->Args({500, 250, 0})
+    ->Args({1000, 250, 0})
+    ->Args({1000, 0, 1})
+    ->Args({1000, 250, 1})
     ->Iterations(30)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);

@@ -476,3 +476,86 @@ TEST(World, ListenerSeesEveryFrameAfterTheStep) {
   EXPECT_EQ(rec.characters, (std::vector<size_t>{0, 1, 1}));
   EXPECT_EQ(w.stats().summary().ticks, 3u);
 }
+
+// Characters at rest (character_rest.hpp): skipping the step of a character standing still
+// gives bit for bit the frames that stepping it gives, and any input or contact wakes it.
+namespace {
+
+void expect_same_world(const World& a, const World& b, Tick tick) {
+  ASSERT_EQ(a.characters().size(), b.characters().size());
+  for (size_t i = 0; i < a.characters().size(); ++i) {
+    const Character& x = *a.characters()[i];
+    const Character& y = *b.characters()[i];
+    ASSERT_EQ(x.id, y.id);
+    const bool same = x.state.root_position == y.state.root_position &&
+                      x.state.root_orientation == y.state.root_orientation &&
+                      x.state.root_linear_velocity == y.state.root_linear_velocity &&
+                      x.state.q == y.state.q && x.state.qd == y.state.qd;
+    ASSERT_TRUE(same) << "character " << x.id << " differs at tick " << tick;
+    for (size_t s = 0; s < x.pose.rotation.size(); ++s)
+      ASSERT_EQ(x.pose.rotation[s], y.pose.rotation[s]) << "tick " << tick;
+    ASSERT_EQ(x.events.size(), y.events.size()) << "tick " << tick;
+    if (x.garment) {
+      ASSERT_EQ(x.garment->cloth->state.x, y.garment->cloth->state.x) << tick;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(World, RestingCharactersGiveTheFramesSteppingGives) {
+  WorldSettings resting;
+  WorldSettings stepping;
+  stepping.rest_idle_characters = false;
+  World a(1, "resting", resting, nullptr);
+  World b(2, "stepping", stepping, nullptr);
+  auto both = [&](auto make) {
+    a.submit(make());
+    b.submit(make());
+  };
+  both([] { return spawn(1, Vec3(0.0, 0.0, 0.0)); });
+  both([] { return spawn(2, Vec3(3.0, 0.0, 0.0), 0.5, "skirt"); });
+  both([] { return spawn(3, Vec3(-3.0, 0.0, 0.0), -0.5); });
+  int most_resting = 0;
+  for (Tick t = 1; t <= 200; ++t) {
+    if (t == 70) both([] { return impulse(1, "chest", Vec3(15.0, 0.0, 0.0)); });
+    if (t == 110) both([] { return LoadCommand{3, Hand::Right, 6.0}; });
+    a.tick(nullptr);
+    b.tick(nullptr);
+    expect_same_world(a, b, t);
+    if (t == 69) {
+      EXPECT_EQ(a.resting_count(), 3) << "idle figures rest after a second";
+    }
+    if (t == 70) {
+      EXPECT_FALSE(a.find(1)->rest.resting) << "the push wakes it";
+    }
+    if (t == 110) {
+      EXPECT_FALSE(a.find(3)->rest.resting) << "the load wakes it";
+    }
+    most_resting = std::max(most_resting, a.resting_count());
+  }
+  EXPECT_EQ(b.resting_count(), 0);
+  EXPECT_EQ(most_resting, 3);
+  // The pushed figure moved (the push was real), then came back to rest.
+  EXPECT_GT(a.find(1)->rest.skipped_steps, 0u);
+  EXPECT_GT(a.find(2)->rest.skipped_steps, 100u);
+}
+
+TEST(World, AFigureWalkingIntoARestingOneWakesIt) {
+  World w(1, "arena", WorldSettings{}, nullptr);
+  w.submit(spawn(1, Vec3(0.0, 0.0, 0.0)));
+  w.submit(spawn(2, Vec3(0.9, 0.0, 0.0)));
+  for (int t = 0; t < 40; ++t) w.tick(nullptr);
+  ASSERT_TRUE(w.find(2)->rest.resting);
+  const Vec3 before = w.find(2)->state.root_position;
+  // A hard shove sends figure 1 into figure 2, who never got a command.
+  w.submit(impulse(1, "chest", Vec3(80.0, 0.0, 0.0)));
+  bool woke = false;
+  for (int t = 0; t < 30 && !woke; ++t) {
+    w.tick(nullptr);
+    woke = !w.find(2)->rest.resting;
+  }
+  EXPECT_TRUE(woke);
+  for (int t = 0; t < 10; ++t) w.tick(nullptr);
+  EXPECT_GT(glm::length(w.find(2)->state.root_position - before), 1e-3);
+}

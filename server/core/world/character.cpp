@@ -58,6 +58,7 @@ Character::Character(CharacterId id_, std::shared_ptr<const Model> model_,
   inputs.action_requests.reserve(kReservedInputs);
   pose.rotation.assign(model->segments.size(), Quat(1.0, 0.0, 0.0, 0.0));
   events.reserve(kReservedEvents);
+  rest.before = state;  // sized once: the per-tick copies into it allocate nothing
 }
 
 std::unique_ptr<Character> make_standing_character(

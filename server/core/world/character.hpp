@@ -13,6 +13,7 @@
 #include "core/cloth/cloth_simulation.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/sim/character_simulation.hpp"
+#include "core/world/character_rest.hpp"
 #include "core/world/character_synth.hpp"
 #include "core/world/events.hpp"
 #include "core/world/placement.hpp"
@@ -108,6 +109,7 @@ struct Character {
   // clock.  The simulator tracks synth_target(*this) from motion_time once it runs in the world.
   std::unique_ptr<CharacterSynth> synth;
   double motion_time = 0.0;
+  CharacterRest rest;  // resting while it stands still (character_rest.hpp)
 
   Character(CharacterId id, std::shared_ptr<const Model> model, std::shared_ptr<const Clip> clip);
 };

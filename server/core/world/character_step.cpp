@@ -136,6 +136,8 @@ double hold_time(const Clip& clip) {
 bool clip_finished(const Character& c) { return c.sim.motion_time >= hold_time(*c.clip); }
 
 void step_character(const StepContext& ctx, Character& c) {
+  // A character at rest is a fixed point of this step: stepping it would change nothing.
+  if (ctx.rest_idle_characters && rests_through_step(c)) return;
   update_hand_loads(c);
   apply_impulses(c);
   apply_forces(ctx, c);
@@ -157,6 +159,7 @@ void step_character(const StepContext& ctx, Character& c) {
     c.fall_reported = true;
   }
   place(c);
+  if (ctx.rest_idle_characters) judge_step_for_rest(c);
 }
 
 }  // namespace kinedyn::world

@@ -40,6 +40,7 @@ struct StepContext {
   double dt = 1.0 / 30.0;                          // s, the world's fixed step
   Tick tick = 0;                                   // the tick being computed
   const SimulationSettings* simulation = nullptr;  // settings.dt == dt
+  bool rest_idle_characters = true;                // WorldSettings::rest_idle_characters
 };
 
 void step_character(const StepContext& ctx, Character& character);

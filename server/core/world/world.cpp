@@ -207,6 +207,7 @@ void World::collide() {
     // clip's frame and the feet's anchors in it), not its pose relative to its feet.
     if (figures_[i].support.count > 0) c.placement.offset += Vec3(d.x, 0.0, d.z);
     sync_from_world_state(c);
+    wake(c);
   }
   // A new contact between two characters: a COLLISION event on each (the impulse may be zero
   // when they only overlapped and were moved apart).
@@ -228,6 +229,12 @@ void World::collide() {
               (k.point - b.kinematics.origin[k.segment_b]);
     emit(b, e);
   }
+}
+
+int World::resting_count() const {
+  int n = 0;
+  for (const auto& c : characters_) n += c->rest.resting ? 1 : 0;
+  return n;
 }
 
 void World::step_garments() {
@@ -255,7 +262,7 @@ void World::tick(FrameListener* listener) {
 
   apply_commands();
 
-  const StepContext ctx{settings_.dt(), tick_, &simulation_};
+  const StepContext ctx{settings_.dt(), tick_, &simulation_, settings_.rest_idle_characters};
   auto step = [&](int i) { step_character(ctx, *characters_[i]); };
   if (pool_)
     pool_->parallel_for(static_cast<int>(characters_.size()), step);

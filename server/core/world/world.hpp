@@ -70,6 +70,8 @@ class World {
   const std::vector<CharacterEvent>& world_events() const { return world_events_; }
   /// Characters wearing a garment (tick thread, like characters()).
   int garment_count() const { return garment_count_.load(std::memory_order_relaxed); }
+  /// Characters at rest after the last tick (character_rest.hpp; tick thread).
+  int resting_count() const;
   /// The collision stage's results of the last tick (figure i is figure_characters()[i]).
   const CollisionPipeline& collisions() const { return collisions_; }
   const std::vector<Character*>& figure_characters() const { return figure_characters_; }

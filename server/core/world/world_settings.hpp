@@ -12,6 +12,9 @@ struct WorldSettings {
   int max_characters = 1000;          // characters alive or queued to spawn
   double half_extent = 64.0;          // m: characters spawn within |x|, |z| <= half_extent
   int max_commands_per_tick = 16384;  // queued commands one tick applies (more: refused)
+  // Skip the step of characters standing still (character_rest.hpp).  Off, every character is
+  // stepped every tick (the worst case, for benchmarks and the tests that prove the skip exact).
+  bool rest_idle_characters = true;
   // The controller and simulator of every character (its dt is the world's, set by the world).
   SimulationSettings simulation;
   CollisionSettings collision;  // the collision stage between characters and with the ground
