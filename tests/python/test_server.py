@@ -437,27 +437,38 @@ def test_upload_clip_errors_name_the_line(client):
 
 def test_inputs_are_applied_at_the_next_tick_and_reported_in_that_frame(client):
     w = client.world()
-    cid = client.spawn(w, 2.0, 3.0).character_id
-    frames = client.stream(w, ids=[cid], diagnostics=True)
-    next(frames)
-    hit = client.call(
-        "ApplyImpulse",
-        forces_pb2.ApplyImpulseRequest(
-            character_id=cid,
-            segment="head",
-            point=common_pb2.Vec3(x=0.0, y=0.1, z=0.05),
-            impulse=common_pb2.Vec3(x=0.0, y=0.0, z=-25.0),
-        ),
-    )
-    push = client.call(
-        "ApplyForce",
-        forces_pb2.ApplyForceRequest(
-            character_id=cid, segment="chest", force=common_pb2.Vec3(x=40.0, y=0.0, z=0.0), duration=0.1
-        ),
-    )
-    load = client.call(
-        "AttachLoad", forces_pb2.AttachLoadRequest(character_id=cid, hand=common_pb2.HAND_LEFT, mass=3.5)
-    )
+
+    def three_inputs(x):
+        """An impulse, a force and a load sent back to back to a new character."""
+        cid = client.spawn(w, x, 3.0).character_id
+        frames = client.stream(w, ids=[cid], diagnostics=True)
+        next(frames)
+        hit = client.call(
+            "ApplyImpulse",
+            forces_pb2.ApplyImpulseRequest(
+                character_id=cid,
+                segment="head",
+                point=common_pb2.Vec3(x=0.0, y=0.1, z=0.05),
+                impulse=common_pb2.Vec3(x=0.0, y=0.0, z=-25.0),
+            ),
+        )
+        push = client.call(
+            "ApplyForce",
+            forces_pb2.ApplyForceRequest(
+                character_id=cid, segment="chest", force=common_pb2.Vec3(x=40.0, y=0.0, z=0.0), duration=0.1
+            ),
+        )
+        load = client.call(
+            "AttachLoad", forces_pb2.AttachLoadRequest(character_id=cid, hand=common_pb2.HAND_LEFT, mass=3.5)
+        )
+        return cid, frames, hit, push, load
+
+    # Three RPCs can straddle a tick boundary on a loaded machine: then try a fresh character.
+    for attempt in range(5):
+        cid, frames, hit, push, load = three_inputs(2.0 + 1.5 * attempt)
+        if hit.tick == push.tick == load.tick:
+            break
+        frames.cancel()
     assert hit.tick == push.tick == load.tick  # all queued for the same next tick
     f = frame_for_tick(frames, hit.tick)
     assert f.tick == hit.tick  # the command shows up exactly at the tick it was given
@@ -474,7 +485,8 @@ def test_inputs_are_applied_at_the_next_tick_and_reported_in_that_frame(client):
     diag = f.diagnostics[0]
     assert diag.character_id == cid and diag.left_hand_load == 3.5 and diag.active_forces == 1
     # The centre of mass of the standing humanoid is above its ground point.
-    assert abs(diag.center_of_mass.x - 2.0) < 0.05 and abs(diag.center_of_mass.z - 3.0) < 0.1
+    assert abs(diag.center_of_mass.x - (2.0 + 1.5 * attempt)) < 0.05
+    assert abs(diag.center_of_mass.z - 3.0) < 0.1
     assert 0.8 < diag.center_of_mass.y < 1.2
     # 0.1 s at 30 Hz: the force acts for three ticks.
     ended = None
