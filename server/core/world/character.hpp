@@ -15,6 +15,7 @@
 #include "core/reaction/prepared_reactions.hpp"
 #include "core/sim/character_simulation.hpp"
 #include "core/world/character_reactions.hpp"
+#include "core/world/character_rest.hpp"
 #include "core/world/character_synth.hpp"
 #include "core/world/events.hpp"
 #include "core/world/placement.hpp"
@@ -115,6 +116,7 @@ struct Character {
   // and stand-ups of the character's model (3.5.2; null: falls are refused).
   std::unique_ptr<CharacterReactions> reactions;
   std::shared_ptr<const PreparedReactions> prepared;
+  CharacterRest rest;  // resting while it stands still (character_rest.hpp)
 
   Character(CharacterId id, std::shared_ptr<const Model> model, std::shared_ptr<const Clip> clip);
 };

@@ -140,6 +140,8 @@ bool clip_finished(const Character& c) {
 }
 
 void step_character(const StepContext& ctx, Character& c) {
+  // A character at rest is a fixed point of this step: stepping it would change nothing.
+  if (ctx.rest_idle_characters && rests_through_step(c)) return;
   update_hand_loads(c);
   apply_impulses(c);
   apply_forces(ctx, c);
@@ -180,6 +182,7 @@ void step_character(const StepContext& ctx, Character& c) {
   }
   if (!c.sim.fell) c.fall_reported = false;  // up again: a later loss of support is a new fall
   place(c);
+  if (ctx.rest_idle_characters) judge_step_for_rest(c);
 }
 
 }  // namespace kinedyn::world
