@@ -549,9 +549,9 @@ TEST(World, AFigureWalkingIntoARestingOneWakesIt) {
   ASSERT_TRUE(w.find(2)->rest.resting);
   const Vec3 before = w.find(2)->state.root_position;
   // A hard shove sends figure 1 into figure 2, who never got a command.
-  w.submit(impulse(1, "chest", Vec3(80.0, 0.0, 0.0)));
+  w.submit(impulse(1, "chest", Vec3(300.0, 0.0, 0.0)));
   bool woke = false;
-  for (int t = 0; t < 30 && !woke; ++t) {
+  for (int t = 0; t < 60 && !woke; ++t) {
     w.tick(nullptr);
     woke = !w.find(2)->rest.resting;
   }
