@@ -1,5 +1,6 @@
 #include "core/cloth/cloth_forces.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/cloth/cloth_workspace.hpp"
@@ -35,6 +36,31 @@ bool bending_forces(double k_bend, double rest_bend, const Vec3& x1, const Vec3&
   return true;
 }
 
+namespace {
+
+/// bending_forces for an interior edge from what the spring and the faces already computed:
+/// the edge vector e = x4 - x3 with |e|², |e| and e / |e|, and per face its cross product c,
+/// 1 / |c| and c / |c|², unsigned.  Bridson's normals are sign · c for both faces, so the
+/// sign cancels in the angle and only flips the four forces: applying it to the magnitude
+/// gives the same values as bending_forces, bit for bit (negation is exact).
+inline void add_bending(double k_bend, double rest_bend, double sign, const Vec3& x1,
+                        const Vec3& x2, const Vec3& x4, const Vec3& e, double e_2, double le,
+                        const Vec3& e_unit, const Vec3& c1, double l1, double inv_l1, const Vec3& a,
+                        const Vec3& c2, double l2, double inv_l2, const Vec3& b, Vec3& f1, Vec3& f2,
+                        Vec3& f3, Vec3& f4) {
+  if (!(l1 > 1e-12) || !(l2 > 1e-12) || !(e_2 > 1e-24)) return;
+  const double cos_theta = glm::dot(c1, c2) * (inv_l1 * inv_l2);
+  double sin_half = std::sqrt(std::max(0.0, 0.5 * (1.0 - cos_theta)));
+  if (glm::dot(glm::cross(c1, c2), e) < 0.0) sin_half = -sin_half;
+  const double magnitude = k_bend * e_2 / (l1 + l2) * (sin_half - rest_bend) * sign;
+  const Vec3 u1 = a * le, u2 = b * le;
+  const Vec3 u3 = a * glm::dot(x1 - x4, e_unit) + b * glm::dot(x2 - x4, e_unit);
+  const Vec3 u4 = -(u1 + u2 + u3);
+  f1 += u1 * magnitude, f2 += u2 * magnitude, f3 += u3 * magnitude, f4 += u4 * magnitude;
+}
+
+}  // namespace
+
 void cloth_accelerations(const ClothModel& model, const ClothStepSettings& settings,
                          const std::vector<Vec3>& x, const std::vector<Vec3>& v,
                          const ClothState& contacts, ClothWorkspace& ws, std::vector<Vec3>& acc) {
@@ -48,14 +74,18 @@ void cloth_accelerations(const ClothModel& model, const ClothStepSettings& setti
     const auto& t = model.faces[f];
     ws.face_cross[f] = glm::cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]);
     ws.face_cross_length[f] = glm::length(ws.face_cross[f]);
+    const double inv = 1.0 / ws.face_cross_length[f];  // inf for a degenerate face: unused
+    ws.face_inv_length[f] = inv;
+    ws.face_scaled_cross[f] = ws.face_cross[f] * (inv * inv);
   }
 
   for (const ClothEdge& e : model.edges) {
     const int a = e.v[0], b = e.v[1];
     const Vec3 d = x[b] - x[a];
-    const double len = glm::length(d);
+    const double len2 = glm::dot(d, d);
+    const double len = std::sqrt(len2);  // glm::length, whose unit vector bending reuses
+    const Vec3 u = d * (1.0 / len);
     if (len > 1e-300) {
-      const Vec3 u = d * (1.0 / len);
       // Eq. 4.1 plus damping of the edge's rate of stretch.
       const double f =
           mat.k_elastic * (len - e.rest_length) + mat.edge_damping * glm::dot(v[b] - v[a], u);
@@ -65,17 +95,12 @@ void cloth_accelerations(const ClothModel& model, const ClothStepSettings& setti
     if (e.face[1] >= 0 && mat.k_bend > 0.0) {
       // Bridson's n1 = (x1 - x3) × (x1 - x4) is face[0]'s cross product when that face runs
       // from v[0] to v[1], and n2 likewise face[1]'s; negated otherwise.
-      const double sign = e.forward ? 1.0 : -1.0;
-      Vec3 f1, f2, f3, f4;
-      if (bending_forces(mat.k_bend, e.rest_bend, x[e.opposite[0]], x[e.opposite[1]], x[a], x[b],
-                         ws.face_cross[e.face[0]] * sign, ws.face_cross_length[e.face[0]],
-                         ws.face_cross[e.face[1]] * sign, ws.face_cross_length[e.face[1]], f1, f2,
-                         f3, f4)) {
-        force[e.opposite[0]] += f1;
-        force[e.opposite[1]] += f2;
-        force[a] += f3;
-        force[b] += f4;
-      }
+      const int g = e.face[0], h = e.face[1];
+      add_bending(
+          mat.k_bend, e.rest_bend, e.forward ? 1.0 : -1.0, x[e.opposite[0]], x[e.opposite[1]], x[b],
+          d, len2, len, u, ws.face_cross[g], ws.face_cross_length[g], ws.face_inv_length[g],
+          ws.face_scaled_cross[g], ws.face_cross[h], ws.face_cross_length[h], ws.face_inv_length[h],
+          ws.face_scaled_cross[h], force[e.opposite[0]], force[e.opposite[1]], force[a], force[b]);
     }
   }
 

@@ -7,6 +7,8 @@ ClothWorkspace::ClothWorkspace(const ClothModel& model, int capsule_count) {
   for (auto* v : {&x0, &v0, &xt, &vt, &acc, &sum_dx, &sum_dv, &force}) v->assign(n, Vec3(0.0));
   face_cross.assign(model.face_count(), Vec3(0.0));
   face_cross_length.assign(model.face_count(), 0.0);
+  face_inv_length.assign(model.face_count(), 0.0);
+  face_scaled_cross.assign(model.face_count(), Vec3(0.0));
   pin_begin.assign(model.attachments.size(), Vec3(0.0));
   pin_end.assign(model.attachments.size(), Vec3(0.0));
   reserve_capsules(capsule_count);

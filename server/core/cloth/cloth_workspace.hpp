@@ -24,6 +24,8 @@ struct ClothWorkspace {
   std::vector<Vec3> force;
   std::vector<Vec3> face_cross;  // per face: (x1 - x0) × (x2 - x0), twice the area normal
   std::vector<double> face_cross_length;
+  std::vector<double> face_inv_length;  // 1 / |cross|, shared by the face's bent edges
+  std::vector<Vec3> face_scaled_cross;  // cross / |cross|² (Bridson's N / |N|²)
 };
 
 }  // namespace kinedyn
