@@ -283,6 +283,11 @@ def test_the_page_draws_pushes_and_requests_in_a_real_browser(viewer, tmp_path):
         assert act["text"] == f"accepted: punch starts at tick {act['reply']['start_tick']}"
     else:
         assert act["text"] == f"rejected: {act['reply']['reason']}" and act["reply"]["reason"]
+    # Requests beyond the synthesizer's queue: the rejection and its reason shown in the row.
+    rejected = out["rejected"]
+    reasons = [reason for accepted, reason in rejected["replies"] if not accepted]
+    assert rejected["text"].startswith("rejected: ") and len(rejected["text"]) > len("rejected: ")
+    assert rejected["text"].removeprefix("rejected: ") in reasons or "queue" in rejected["text"], rejected
     page = out["page"]
     assert page["frames"] > 30 and page["rendered"] > 30
     assert page["stats"]["subscribers"] >= 1 and page["stats"]["relay"]["tabs"] == 1

@@ -98,7 +98,23 @@ try {
     text: await page.textContent(`${row} .reply`),
     reply: await page.evaluate(() => window.kinedyn.state.replies.find((r) => r.op === 'act')),
   });
-  await page.waitForTimeout(1500);
+  // More requests after the current action than the synthesizer queues (3.4): the row shows
+  // the rejection with its reason (from the reply, or from the ACTION_REJECTED event).
+  await page.selectOption(`${row} select.timing`, 'AFTER_CURRENT');
+  // Six clicks in one go (a slow page must not let the queue drain between them).
+  await page.evaluate((r) => { const b = document.querySelector(`${r} button.request`); for (let k = 0; k < 6; k++) b.click(); }, row);
+  try {
+    await page.waitForFunction((r) => /^rejected: ./.test(document.querySelector(`${r} .reply`).textContent), row, { timeout: 15000 });
+  } catch (err) {
+    console.error(JSON.stringify({ text: await page.textContent(`${row} .reply`), replies: await page.evaluate(() => window.kinedyn.state.replies.filter((r) => r.op === 'act')),
+      events: await page.evaluate(() => window.kinedyn.state.events.filter((e) => e.kind.startsWith('ACTION'))) }));
+    throw err;
+  }
+  step('rejected', {
+    text: await page.textContent(`${row} .reply`),
+    replies: await page.evaluate(() => window.kinedyn.state.replies.filter((r) => r.op === 'act').map((r) => [r.accepted, r.reason])),
+  });
+  await page.waitForTimeout(1000);
   step('page', await page.evaluate(() => {
     const s = window.kinedyn.state;
     const mean = (a) => a.reduce((x, y) => x + y, 0) / Math.max(1, a.length);
