@@ -2,6 +2,7 @@
 
 #include "core/common/error.hpp"
 #include "core/math/rotation.hpp"
+#include "core/motion/clip_state.hpp"
 
 namespace kinedyn {
 
@@ -35,15 +36,6 @@ void place_first(const SceneFigure& f, synth::SynthesizerState& s) {
   }
   build_clip(c);
   s.placement = p;
-}
-
-void to_state(const ClipSample& s, BodyState& b) {
-  b.root_position = s.root_position;
-  b.root_orientation = s.root_orientation;
-  b.root_linear_velocity = s.root_linear_velocity;
-  b.root_angular_velocity = s.root_angular_velocity;
-  b.q = s.q;
-  b.qd = s.qd;
 }
 
 std::string reason_text(synth::RejectReason r) { return synth::reason_code(r); }
@@ -86,7 +78,7 @@ SceneRun run_reaction_scene(const Model& model, const SceneInput& in) {
     place_first(f, g->synth);
     g->sample = ClipSample::for_clip(synth::target_motion(g->synth));
     sample_clip(synth::target_motion(g->synth), 0.0, g->sample);
-    to_state(g->sample, g->sim.body);
+    assign_state(g->sample, g->sim.body);
     figs.push_back(std::move(g));
   }
 
@@ -164,7 +156,7 @@ SceneRun run_reaction_scene(const Model& model, const SceneInput& in) {
       if (g.sample.q.size() != model.dof_count()) g.sample = ClipSample::for_clip(target);
       sample_clip(target, std::min(g.sim.motion_time, target.t_total), g.sample);
       ff.desired = BodyState::standing(model);
-      to_state(g.sample, ff.desired);
+      assign_state(g.sample, ff.desired);
     }
     // Collisions between the figures and with the ground (2.3.3).
     for (size_t i = 0; i < figs.size(); ++i) {

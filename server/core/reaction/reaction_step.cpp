@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/math/rotation.hpp"
+#include "core/motion/clip_state.hpp"
 
 namespace kinedyn {
 
@@ -62,16 +63,6 @@ synth::SynthDecision request_reactive(const Model& model, const ReactionCharacte
   return connect.accepted ? connect : d;
 }
 
-BodyState& state_of(const ClipSample& s, BodyState& b) {
-  b.root_position = s.root_position;
-  b.root_orientation = s.root_orientation;
-  b.root_linear_velocity = s.root_linear_velocity;
-  b.root_angular_velocity = s.root_angular_velocity;
-  b.q = s.q;
-  b.qd = s.qd;
-  return b;
-}
-
 /// Eq. 3.7 moves the root horizontally at its height, which straight legs cannot span once
 /// the feet are apart: the terminal root is lowered (never raised) until each hip is within
 /// kReach of its foot's target, so that the legs can reach (the dissertation's figures bend
@@ -102,7 +93,7 @@ synth::SynthDecision start_protective_step(const Model& model, const ReactionDec
   ReactionWorkspace& ws = *c.ws;
   const Clip& target = synth::target_motion(*c.synth);
   sample_clip(target, target.t_total, ws.sample);  // the current action's terminal posture
-  state_of(ws.sample, ws.upper_body);
+  assign_state(ws.sample, ws.upper_body);
   const LimbId flying = d.flying == Foot::Right ? LimbId::RightLeg : LimbId::LeftLeg;
   const LimbId base = d.flying == Foot::Right ? LimbId::LeftLeg : LimbId::RightLeg;
   const double heading = std::atan2(d.step.facing.x, d.step.facing.z);
@@ -178,7 +169,7 @@ void move_target_for_stand_up(const Model& model, synth::SynthesizerState& s,
   const Vec3 feet = feet_midpoint(model, ws.kin);
   const double heading = synth::segment_heading(to_mat3(figure.root_orientation));
   sample_clip(stand_up.clip, 0.0, ws.sample);
-  state_of(ws.sample, ws.terminal);
+  assign_state(ws.sample, ws.terminal);
   forward_kinematics(model, ws.terminal, ws.kin);
   const Vec3 b_root = ws.terminal.root_position;
   const double b_heading = synth::segment_heading(to_mat3(ws.terminal.root_orientation));

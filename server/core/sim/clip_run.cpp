@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/common/error.hpp"
+#include "core/motion/clip_state.hpp"
 
 namespace kinedyn {
 
@@ -11,12 +12,7 @@ namespace {
 
 BodyState state_of(const Model& m, const ClipSample& s) {
   BodyState b = BodyState::standing(m);
-  b.root_position = s.root_position;
-  b.root_orientation = s.root_orientation;
-  b.root_linear_velocity = s.root_linear_velocity;
-  b.root_angular_velocity = s.root_angular_velocity;
-  b.q = s.q;
-  b.qd = s.qd;
+  assign_state(s, b);
   return b;
 }
 

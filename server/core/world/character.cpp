@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/common/error.hpp"
+#include "core/motion/clip_state.hpp"
 #include "core/world/character_step.hpp"
 
 namespace kinedyn::world {
@@ -35,12 +36,7 @@ BodyState clip_state(const Model& model, const Clip& clip, double t) {
   ClipSample s = ClipSample::for_clip(clip);
   sample_clip(clip, t, s);
   BodyState b = BodyState::standing(model);
-  b.root_position = s.root_position;
-  b.root_orientation = s.root_orientation;
-  b.root_linear_velocity = s.root_linear_velocity;
-  b.root_angular_velocity = s.root_angular_velocity;
-  b.q = s.q;
-  b.qd = s.qd;
+  assign_state(s, b);
   return b;
 }
 
