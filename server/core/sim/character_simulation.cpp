@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/dynamics/composite_inertia.hpp"
 #include "core/dynamics/inverse_dynamics.hpp"
 #include "core/dynamics/mass_matrix.hpp"
+#include "core/dynamics/zero_moment_point.hpp"
 #include "core/sim/integrate.hpp"
 #include "core/sim/support_hold.hpp"
 
@@ -54,8 +56,9 @@ void apply_external_impulse(const Model& model, CharacterSimulation& sim, int se
     const int ns = supporting_segments(model, sim, segs, 8);
     for (int i = 0; i < ns && support.count < SupportingSegments::kMax; ++i) support.add(segs[i]);
     sim.body = ws.before_impulse;
-    const ImpulseResult r = apply_impulse(model, sim.body, &sim.loads, segment, point, impulse,
-                                          support, ws.impulse_limits, ws.inverse_inertia);
+    const ImpulseResult r =
+        apply_impulse(model, sim.body, &sim.loads, segment, point, impulse, support,
+                      ws.impulse_limits, ws.inverse_inertia, ws.impact_support.joint_impedance);
     // Release every anchored limb whose end the ground would have to pull.
     bool released = false;
     for (int g = 0; g < r.ground_count; ++g) {
@@ -68,8 +71,25 @@ void apply_external_impulse(const Model& model, CharacterSimulation& sim, int se
           a.active = false, released = true;
       }
     }
-    if (!released) return;
+    if (!released) {
+      start_tipping(
+          sim, tip_from_impulse(model, sim.body, &sim.loads, ws.inverse_inertia.generalized_impulse,
+                                ws.impact_support, ws.inverse_inertia));
+      return;
+    }
   }
+}
+
+void start_tipping(CharacterSimulation& sim, const TippingImpulse& tip) {
+  if (!tip.tips) return;
+  if (sim.regime != SupportRegime::Tipping) {
+    sim.tip_velocity = Vec3(0.0);
+    sim.tip_angle = 0.0;
+    sim.tip_axis = tip.axis;
+  }
+  sim.regime = SupportRegime::Tipping;
+  sim.tip_pivot = tip.pivot;
+  sim.tip_velocity += tip.rate * tip.axis;
 }
 
 int supporting_segments(const Model& model, const CharacterSimulation& sim, int* out, int max) {
@@ -283,6 +303,14 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
       sim.regime = SupportRegime::Tipping;
       sim.tip_pivot = Vec3(balance.mmp.x, 0.0, balance.mmp.y);
       sim.tip_velocity += balance.tipping_acceleration * dt;
+    } else if (sim.regime == SupportRegime::Tipping &&
+               (sim.tip_angle > 0.0 || glm::dot(sim.tip_velocity, sim.tip_axis) > 0.0)) {
+      // Tipping from an impulse (impulse_tipping.hpp) while the sole still touches flat, or
+      // with its ZMP on the polygon left at the edge: the rotation about the pivot goes on,
+      // driven (restored, usually) by the moment the ground cannot supply there.
+      const Vec3 m = support_moment(balance.zmp, sim.tip_pivot);
+      const Mat3 inertia = whole_body_inertia_about(ws.dynamic.dyn, sim.tip_pivot);
+      sim.tip_velocity += glm::inverse(inertia) * Vec3(-m.x, 0.0, -m.z) * dt;
     } else if (sim.regime == SupportRegime::Tipping) {
       // Back inside: the ground takes the rotation (an inelastic landing of the sole).
       sim.tip_velocity = Vec3(0.0);

@@ -30,6 +30,7 @@
 #include "core/control/tracking_control.hpp"
 #include "core/sim/collision_settings.hpp"
 #include "core/sim/impulse_response.hpp"
+#include "core/sim/impulse_tipping.hpp"
 
 namespace kinedyn {
 
@@ -97,6 +98,7 @@ struct SimulationWorkspace {
   Eigen::LDLT<Eigen::MatrixXd> free_solver;
   InverseInertia inverse_inertia;
   ImpulseLimits impulse_limits;
+  ImpactSupport impact_support;  // whether and how an impulse tips a standing figure
   BodyState before_impulse;
 };
 
@@ -105,14 +107,20 @@ struct SimulationWorkspace {
 void simulate_step(const Model& model, const Clip& clip, const SimulationSettings& settings,
                    CharacterSimulation& sim, SimulationWorkspace& ws);
 
+/// Starts (or adds to) the Tipping regime with an impulse's rotation about the polygon's edge;
+/// nothing when it does not tip.  The pivot and axis are in the simulation's frame.
+void start_tipping(CharacterSimulation& sim, const TippingImpulse& tip);
+
 /// The supporting segments (anchored feet) for the collision stage and impulses.
 int supporting_segments(const Model& model, const CharacterSimulation& sim, int* out, int max);
 
 /// An external impulse (N·s, world) at a world point of a segment (2.3.3), through the
 /// figure's inverse inertia held at its supporting feet (collision_inverse_inertia.hpp).  The
 /// ground can push but not pull: a foot whose share of the ground's impulse would pull it down
-/// lets go (its anchor is released) and the impulse is applied again without it.  Throws
-/// kinedyn::Error for bad input before anything changes.
+/// lets go (its anchor is released) and the impulse is applied again without it.  An impulse
+/// whose moment the soles cannot hold tips the figure about the support polygon's edge
+/// (impulse_tipping.hpp): the Tipping regime starts.  Throws kinedyn::Error for bad input
+/// before anything changes.
 void apply_external_impulse(const Model& model, CharacterSimulation& sim, int segment,
                             const Vec3& point, const Vec3& impulse, SimulationWorkspace& ws);
 

@@ -1,5 +1,6 @@
 #include "core/sim/collision_inverse_inertia.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "core/common/error.hpp"
@@ -48,7 +49,10 @@ InverseInertia::InverseInertia(const Model& m)
       jacobian(3, kRootDofs + m.dof_count()),
       generalized_impulse(kRootDofs + m.dof_count()),
       velocity_change(kRootDofs + m.dof_count()),
-      velocity(kRootDofs + m.dof_count()) {}
+      velocity(kRootDofs + m.dof_count()),
+      rigid_momentum(kRootDofs + m.dof_count()),
+      tip_correction(kRootDofs + m.dof_count()),
+      impeded(kRootDofs + m.dof_count(), kRootDofs + m.dof_count()) {}
 
 namespace {
 
@@ -65,7 +69,11 @@ Vec3 support_point_of(const Model& model, const Kinematics& kin, int segment) {
 }  // namespace
 
 bool prepare_inverse_inertia(const Model& model, const BodyState& state, const BodyLoads* loads,
-                             const SupportingSegments& support, InverseInertia& ws) {
+                             const SupportingSegments& support, InverseInertia& ws,
+                             double joint_impedance) {
+  if (!(joint_impedance >= 0.0) || !std::isfinite(joint_impedance))
+    throw Error("inverse inertia: joint_impedance " + std::to_string(joint_impedance) +
+                " must be finite and >= 0");
   if (ws.coordinate_count != kRootDofs + model.dof_count() ||
       ws.dynamics.segment_count != model.segment_count())
     throw Error("inverse inertia workspace was built for a model with " +
@@ -73,7 +81,14 @@ bool prepare_inverse_inertia(const Model& model, const BodyState& state, const B
                 "' has " + std::to_string(model.dof_count()));
   check_support(model, support);
   const Eigen::MatrixXd& H = mass_matrix(model, state, loads, Base::Floating, ws.dynamics);
-  const bool positive = ws.factor.factorize(H);
+  bool positive = false;
+  if (joint_impedance > 0.0) {
+    ws.impeded = H;
+    for (int j = kRootDofs; j < ws.coordinate_count; ++j) ws.impeded(j, j) *= 1.0 + joint_impedance;
+    positive = ws.factor.factorize(ws.impeded);
+  } else {
+    positive = ws.factor.factorize(H);
+  }
   ws.support = support;
   ws.constraint_rows = 0;
   ws.constraint_rank = 0;

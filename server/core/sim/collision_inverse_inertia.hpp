@@ -83,14 +83,21 @@ struct InverseInertia {
   // Scratch of apply_impulse (impulse_response.hpp).
   Eigen::Matrix<double, 3, Eigen::Dynamic> jacobian;               // 3 × (6 + n)
   Eigen::VectorXd generalized_impulse, velocity_change, velocity;  // 6 + n
+  // Scratch of tip_from_impulse (impulse_tipping.hpp).
+  Eigen::VectorXd rigid_momentum, tip_correction;  // 6 + n
+  Eigen::MatrixXd impeded;                         // H with the joints' impedance, (6 + n)²
 };
 
 /// Computes H for the state (and loads, may be null), factorizes it and builds the support
-/// constraint.  Returns false (and leaves the workspace unusable) only if H is not positive
-/// definite, which a valid model never gives.  Throws kinedyn::Error for a state with NaN or
-/// Inf, or a workspace / support that does not fit the model.
+/// constraint.  `joint_impedance` s >= 0: the muscles of a braced figure resist an impact, each
+/// joint with an impulsive torque −s H_jj Δθ̇_j (internal, so momentum is unchanged), i.e. the
+/// operator of H + s diag(H_jj) on the joint rows.  0: free joints, the rag-doll response; large:
+/// the figure is struck as one rigid body.  Returns false (and leaves the workspace unusable) only
+/// if H is not positive definite, which a valid model never gives.  Throws kinedyn::Error for a
+/// state with NaN or Inf, or a workspace / support that does not fit the model.
 bool prepare_inverse_inertia(const Model& model, const BodyState& state, const BodyLoads* loads,
-                             const SupportingSegments& support, InverseInertia& ws);
+                             const SupportingSegments& support, InverseInertia& ws,
+                             double joint_impedance = 0.0);
 
 /// out = M⁻¹ F, F with (6 + n) rows and at most 6 columns (a generalized impulse, or Jᵀ).
 void apply_inverse_inertia(InverseInertia& ws, const Eigen::Ref<const Eigen::MatrixXd>& F,

@@ -32,6 +32,8 @@ void CollisionPipeline::reserve(const Model& model, int figures, int contacts) {
   involved_.reserve(figures);
   correction_figures_.reserve(figures);
   translation_.reserve(figures);
+  tipping_.reserve(figures);
+  if (figure_impulse_.size() < nv) figure_impulse_.resize(nv);
   contact_start_.reserve(figures + 1);
   contact_index_.reserve(2 * static_cast<size_t>(contacts));
   fill_cursor_.reserve(figures + 1);
@@ -187,7 +189,8 @@ void CollisionPipeline::build_rows(std::span<const CollisionFigure> figures) {
     const int nv = kRootDofs + m.dof_count();
     velocities_[i].resize(nv);
     generalized_velocity(*f.state, velocities_[i]);
-    const bool ok = prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv);
+    const bool ok =
+        prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv, bracing(figures, i));
     for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
       const int k = contact_index_[u];
       const Contact& c = contacts_[k];
@@ -210,6 +213,65 @@ void CollisionPipeline::build_rows(std::span<const CollisionFigure> figures) {
   }
 }
 
+namespace {
+
+// A segment of the trunk (pelvis, spine, neck, head): not part of an arm or a leg.
+bool trunk_segment(const Model& m, int s) {
+  for (int a = s; a >= 0; a = m.segments[a].parent)
+    for (const Limb& l : m.limbs)
+      if (a == l.segments[0]) return false;
+  return true;
+}
+
+}  // namespace
+
+double CollisionPipeline::bracing(std::span<const CollisionFigure> figures, int i) const {
+  // A figure struck on its trunk by another braces (its joints resist the impact,
+  // prepare_inverse_inertia): the push moves the whole body, not the chest alone.  The
+  // striking limb does not: braced to the ground it would hit with the whole body's mass
+  // (a punch's effective mass is its arm's, a few kg).
+  const Model& m = *figures[i].model;
+  for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
+    const Contact& c = contacts_[contact_index_[u]];
+    if (c.figure_b == kGround) continue;
+    if (trunk_segment(m, c.figure_a == i ? c.segment_a : c.segment_b))
+      return settings_.impact.joint_impedance;
+  }
+  return 0.0;
+}
+
+void CollisionPipeline::tip_struck_figures(std::span<const CollisionFigure> figures) {
+  const int nf = static_cast<int>(figures.size());
+  tipping_.assign(nf, TippingImpulse{});
+  if (!settings_.impact.tipping) return;
+  for (int i = 0; i < nf; ++i) {
+    const CollisionFigure& f = figures[i];
+    if (!involved_[i] || f.support.count == 0) continue;
+    // Struck by another figure: the ground alone cannot tip a standing figure.
+    bool struck = false;
+    for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u)
+      struck = struck || contacts_[contact_index_[u]].figure_b != kGround;
+    if (!struck) continue;
+    const Model& m = *f.model;
+    if (figure_impulse_.size() != kRootDofs + m.dof_count())
+      figure_impulse_.resize(kRootDofs + m.dof_count());
+    figure_impulse_.setZero();
+    for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
+      const int k = contact_index_[u];
+      const ContactRow& r = rows_[k];
+      if (contacts_[k].figure_a == i)
+        figure_impulse_.noalias() += r.Jt_a * r.impulse;
+      else
+        figure_impulse_.noalias() -= r.Jt_b * r.impulse;
+    }
+    // The inverse inertia is shared by the figures of a model: prepare it for this one again.
+    InverseInertia& inv = inverse_inertia_for(m);
+    if (!prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv, bracing(figures, i)))
+      continue;
+    tipping_[i] = tip_from_impulse(m, *f.state, f.loads, figure_impulse_, settings_.impact, inv);
+  }
+}
+
 void CollisionPipeline::step(std::span<const CollisionFigure> figures) {
   detect(figures);
   const int nf = static_cast<int>(figures.size());
@@ -221,6 +283,7 @@ void CollisionPipeline::step(std::span<const CollisionFigure> figures) {
   for (int i = 0; i < nf; ++i)
     if (involved_[i] && velocities_[i].allFinite())
       set_generalized_velocity(velocities_[i], *figures[i].state);
+  tip_struck_figures(figures);
   // 5. Positional correction.
   correction_figures_.resize(nf);
   for (int i = 0; i < nf; ++i) {

@@ -11,6 +11,9 @@
 //  4. impulse response: each figure in contact gets its inverse inertia (floating, or held at
 //     its supporting feet), the contacts' Jacobians and M⁻¹ Jᵀ, and the sequential-impulse
 //     solver (collision_solver.hpp) changes the figures' velocities;
+//     A standing figure struck by another whose impulse its soles cannot hold tips about the
+//     support polygon's edge (impulse_tipping.hpp): its velocities keep the held part, and
+//     tipping(i) reports the rotation for its simulator to carry on;
 //  5. positional correction: figures are translated apart and off the floor
 //     (collision_position_correction.hpp); the states' root positions move.
 //
@@ -29,6 +32,7 @@
 #include "core/sim/collision_reaction.hpp"
 #include "core/sim/collision_settings.hpp"
 #include "core/sim/collision_solver.hpp"
+#include "core/sim/impulse_tipping.hpp"
 
 namespace kinedyn {
 
@@ -70,6 +74,8 @@ class CollisionPipeline {
   std::span<const WorldCapsule> capsules(int figure) const;
   const Aabb& bounds(int figure) const { return boxes_[figure]; }
   Vec3 correction(int figure) const { return translation_[figure]; }
+  /// The tipping rotation the last step gave a standing figure (tips == false: none).
+  const TippingImpulse& tipping(int figure) const { return tipping_[figure]; }
   /// Indices into contacts() of the contacts of one figure, after step() (ascending).
   std::span<const int> contact_indices(int figure) const;
   /// Appends the reaction forces on `figure` of its persisting contacts (collision_reaction.hpp)
@@ -82,6 +88,8 @@ class CollisionPipeline {
  private:
   InverseInertia& inverse_inertia_for(const Model& model);
   void build_rows(std::span<const CollisionFigure> figures);
+  void tip_struck_figures(std::span<const CollisionFigure> figures);
+  double bracing(std::span<const CollisionFigure> figures, int figure) const;
 
   CollisionSettings settings_;
   BroadPhase broad_;
@@ -98,6 +106,8 @@ class CollisionPipeline {
   std::vector<char> involved_;
   std::vector<CorrectionFigure> correction_figures_;
   std::vector<Vec3> translation_;
+  std::vector<TippingImpulse> tipping_;
+  Eigen::VectorXd figure_impulse_;  // Σ Jᵀ P of one figure's contacts
   CorrectionWorkspace correction_ws_;
   std::vector<std::unique_ptr<InverseInertia>> inertias_;  // one per model seen
   double remaining_overlap_ = 0.0;

@@ -31,6 +31,13 @@ void CollisionSettings::validate() const {
   check_count("collision.iterations", iterations, 1, 1000);
   check_count("collision.position_passes", position_passes, 1, 1000);
   check_range("collision.contact_margin", contact_margin, 0.0, 1.0);
+  impact.validate();
+}
+
+void ImpactSupport::validate() const {
+  check_range("impact.duration", duration, 0.0, 1.0);
+  check_range("impact.contact_height", contact_height, 0.0, 0.1);
+  check_range("impact.joint_impedance", joint_impedance, 0.0, 1e6);
 }
 
 void ImpulseLimits::validate() const {

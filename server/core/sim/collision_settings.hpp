@@ -3,6 +3,20 @@
 // validated once when set (kinedyn::Error naming the field), never on the per-tick path.
 namespace kinedyn {
 
+/// How an impact on a standing figure meets the ground (impulse_tipping.hpp): over the impact's
+/// duration the ground carries the figure's weight, which is what lets it hold the moment of a
+/// small push; a larger one tips the figure about the support polygon's edge.
+struct ImpactSupport {
+  bool tipping = true;            // false: the ground holds any impulse (feet rooted)
+  double duration = 0.05;         // s, [0, 1]: a punch or a push lasts some 30–100 ms
+  double contact_height = 0.005;  // m, [0, 0.1]: sole vertices at or below this touch
+  // s, [0, 1e6]: each joint of a standing figure struck on its trunk (or pushed from outside)
+  // resists the impact with −s H_jj Δθ̇_j (prepare_inverse_inertia): braced muscles carry a
+  // push on the chest to the whole body (0: free joints, the chest alone swings back).
+  double joint_impedance = 1.0;
+  void validate() const;
+};
+
 struct CollisionSettings {
   // Restitution e: the relative normal velocity after an impact is −e times the one before.
   double restitution = 0.2;         // between figures, [0, 1]
@@ -18,6 +32,7 @@ struct CollisionSettings {
   // Surfaces closer than this count as touching (found, though no impulse acts while they
   // separate), so a contact that was corrected to zero depth is still seen next step.
   double contact_margin = 0.002;  // m, [0, 1]
+  ImpactSupport impact;           // impacts between figures on a standing one (impulse_tipping.hpp)
 
   void validate() const;
 };

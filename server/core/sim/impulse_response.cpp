@@ -33,7 +33,7 @@ int segment_index_or_throw(const Model& model, const std::string& name) {
 ImpulseResult apply_impulse(const Model& model, BodyState& state, const BodyLoads* loads,
                             int segment, const Vec3& point, const Vec3& impulse,
                             const SupportingSegments& support, const ImpulseLimits& limits,
-                            InverseInertia& ws) {
+                            InverseInertia& ws, double joint_impedance) {
   limits.validate();
   if (segment < 0 || segment >= model.segment_count())
     throw Error("impulse: segment index " + std::to_string(segment) +
@@ -46,7 +46,7 @@ ImpulseResult apply_impulse(const Model& model, BodyState& state, const BodyLoad
     fail(model, segment,
          "|impulse| = " + std::to_string(magnitude) + " N·s exceeds the limit of " +
              std::to_string(limits.max_impulse) + " N·s");
-  if (!prepare_inverse_inertia(model, state, loads, support, ws))
+  if (!prepare_inverse_inertia(model, state, loads, support, ws, joint_impedance))
     fail(model, segment, "the mass matrix is not positive definite");
   const Kinematics& kin = ws.dynamics.kin;
   // The point must be on (or near) the segment: a point far away would turn a small impulse

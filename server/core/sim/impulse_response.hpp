@@ -23,12 +23,13 @@ struct ImpulseResult {
 };
 
 /// Applies `impulse` (N·s, world) at world point `point` of `segment` to the state's root and
-/// joint velocities.  `loads` (may be null) are the figure's carried loads.  Needs no FK: the
+/// joint velocities.  `loads` (may be null) are the figure's carried loads; `joint_impedance`
+/// as prepare_inverse_inertia's.  Needs no FK: the
 /// workspace computes it for the state.
 ImpulseResult apply_impulse(const Model& model, BodyState& state, const BodyLoads* loads,
                             int segment, const Vec3& point, const Vec3& impulse,
                             const SupportingSegments& support, const ImpulseLimits& limits,
-                            InverseInertia& ws);
+                            InverseInertia& ws, double joint_impedance = 0.0);
 
 /// The index of a segment by name; kinedyn::Error naming it when the model has none.
 int segment_index_or_throw(const Model& model, const std::string& name);

@@ -206,6 +206,13 @@ void World::collide() {
     // A standing figure is moved apart whole, its feet with it: that moves its placement (the
     // clip's frame and the feet's anchors in it), not its pose relative to its feet.
     if (figures_[i].support.count > 0) c.placement.offset += Vec3(d.x, 0.0, d.z);
+    // Struck harder than its soles hold: it tips about the polygon's edge (in its own frame).
+    TippingImpulse tip = collisions_.tipping(fi);
+    if (tip.tips) {
+      tip.pivot = c.placement.point_to_local(tip.pivot);
+      tip.axis = c.placement.vector_to_local(tip.axis);
+      start_tipping(c.sim, tip);
+    }
     sync_from_world_state(c);
     wake(c);
   }
