@@ -9,6 +9,7 @@
 #include "core/dynamics/balance.hpp"
 #include "core/dynamics/inverse_dynamics.hpp"
 #include "core/dynamics/mass_matrix.hpp"
+#include "core/kinematics/kinematics_cache.hpp"
 
 using namespace kinedyn;
 
@@ -45,8 +46,10 @@ void BM_InverseDynamics(benchmark::State& st, Base base) {
   const Model& m = humanoid();
   const Inputs in = varied(m);
   DynamicsWorkspace ws(m);
-  for (auto _ : st)
+  for (auto _ : st) {
+    forget_kinematics(ws.kin);  // the whole algorithm, forward kinematics included
     benchmark::DoNotOptimize(inverse_dynamics(m, in.state, in.acc, nullptr, base, ws).data());
+  }
 }
 BENCHMARK_CAPTURE(BM_InverseDynamics, floating, Base::Floating);
 BENCHMARK_CAPTURE(BM_InverseDynamics, fixed, Base::Fixed);
@@ -58,9 +61,11 @@ void BM_InverseDynamicsWithLoads(benchmark::State& st) {
   BodyLoads loads(m);
   loads.add_load(m, Load{m.find_segment("r_hand"), 5.0, Vec3(0.0, -0.08, 0.0)});
   loads.add_force(m, ExternalForce{m.find_segment("chest"), Vec3(0.0, 1.3, 0.1), Vec3(0, 0, 40)});
-  for (auto _ : st)
+  for (auto _ : st) {
+    forget_kinematics(ws.kin);
     benchmark::DoNotOptimize(
         inverse_dynamics(m, in.state, in.acc, &loads, Base::Floating, ws).data());
+  }
 }
 BENCHMARK(BM_InverseDynamicsWithLoads);
 
@@ -68,7 +73,10 @@ void BM_MassMatrix(benchmark::State& st, Base base) {
   const Model& m = humanoid();
   const Inputs in = varied(m);
   DynamicsWorkspace ws(m);
-  for (auto _ : st) benchmark::DoNotOptimize(mass_matrix(m, in.state, nullptr, base, ws).data());
+  for (auto _ : st) {
+    forget_kinematics(ws.kin);
+    benchmark::DoNotOptimize(mass_matrix(m, in.state, nullptr, base, ws).data());
+  }
 }
 BENCHMARK_CAPTURE(BM_MassMatrix, floating, Base::Floating);
 BENCHMARK_CAPTURE(BM_MassMatrix, fixed, Base::Fixed);
@@ -78,6 +86,7 @@ void BM_BiasTerms(benchmark::State& st) {
   const Inputs in = varied(m);
   DynamicsWorkspace ws(m);
   for (auto _ : st) {
+    forget_kinematics(ws.kin);
     bias_terms(m, in.state, nullptr, Base::Floating, ws);
     benchmark::DoNotOptimize(ws.gravity.data());
   }
@@ -98,6 +107,7 @@ void BM_MassMatrixBlockHipByArmBackPelvis(benchmark::State& st) {
   for (int c = 3; c < 6; ++c) cols.push_back(c);
   Eigen::MatrixXd out(3, cols.size());
   for (auto _ : st) {
+    forget_kinematics(ws.kin);
     prepare_mass_matrix(m, in.state, nullptr, ws);
     mass_matrix_block(ws, rows, cols, out);
     benchmark::DoNotOptimize(out.data());
@@ -110,6 +120,7 @@ void BM_ZmpWithDerivatives(benchmark::State& st) {
   const Inputs in = varied(m);
   DynamicsWorkspace ws(m);
   for (auto _ : st) {
+    forget_kinematics(ws.kin);
     const Zmp z = zmp_derivatives(m, in.state, in.acc, nullptr, ZmpModel::PointMass, ws);
     benchmark::DoNotOptimize(z.point);
     benchmark::DoNotOptimize(ws.zmp_jacobian.data());
@@ -121,9 +132,11 @@ void BM_Zmp(benchmark::State& st) {
   const Model& m = humanoid();
   const Inputs in = varied(m);
   DynamicsWorkspace ws(m);
-  for (auto _ : st)
+  for (auto _ : st) {
+    forget_kinematics(ws.kin);
     benchmark::DoNotOptimize(
         zero_moment_point(m, in.state, in.acc, nullptr, ZmpModel::PointMass, ws).point);
+  }
 }
 BENCHMARK(BM_Zmp);
 
@@ -133,6 +146,7 @@ void BM_BalanceStanding(benchmark::State& st) {
   const BodyState standing = BodyState::standing(m);
   DynamicsWorkspace ws(m);
   for (auto _ : st) {
+    forget_kinematics(ws.kin);
     const Balance b = evaluate_balance(m, standing, in.acc, nullptr, BalanceOptions{}, ws);
     benchmark::DoNotOptimize(b.tipping_acceleration);
   }

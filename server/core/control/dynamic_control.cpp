@@ -263,7 +263,9 @@ void dynamic_control(const Model& model, const BodyState& state, const BodyLoads
   // comfortable and balanced ones keep θ̈_tracking.
   if (!opt.enabled || !b.supported || (diag.stressed_dofs == 0 && b.balanced)) return;
 
-  mass_matrix(model, state, loads, Base::Floating, ws.dyn);
+  // evaluate_balance's zmp_derivatives (valid: the figure is supported) left the composite
+  // inertias and momenta of this state and loads: only H's entries remain to be formed.
+  assemble_mass_matrix(model, Base::Floating, ws.dyn);
   // C + G + F per coordinate (eq. 2.8) for passive control's first phase.
   ws.tmp.noalias() = ws.dyn.H * ws.a;
   ws.bias = ws.tau - ws.tmp;  // upper-body rows: the split leaves them as τ_float − H a

@@ -4,6 +4,7 @@
 
 #include "core/control/ferguson.hpp"
 #include "core/control/target_point.hpp"
+#include "core/kinematics/kinematics_cache.hpp"
 #include "core/kinematics/limb_ik.hpp"
 
 namespace kinedyn {
@@ -113,6 +114,12 @@ void update_anchors(const Model& model, const Clip& clip, double t, const Kinema
 void track_motion(const Model& model, const BodyState& state, const Clip& clip, double t,
                   const TrackingState& tracking, const TrackingOptions& o, TrackingWorkspace& ws,
                   BodyAcceleration& out) {
+  track_motion(model, state, clip, t, tracking, o, ws, ws.kin, out);
+}
+
+void track_motion(const Model& model, const BodyState& state, const Clip& clip, double t,
+                  const TrackingState& tracking, const TrackingOptions& o, TrackingWorkspace& ws,
+                  Kinematics& kin, BodyAcceleration& out) {
   const int n = model.dof_count();
   // 1. Every joint DOF on its own Ferguson curve (eq. 2.6).
   for (int d = 0; d < n; ++d) {
@@ -169,38 +176,38 @@ void track_motion(const Model& model, const BodyState& state, const Clip& clip, 
   for (int li = 0; li < kLimbCount; ++li)
     if (ws.constrained[li])
       for (int d : model.limbs[li].dofs) ws.bias.qdd[d] = 0.0;
-  forward_kinematics(model, state, ws.kin);
-  forward_velocities(model, state, ws.kin);
-  forward_accelerations(model, state, ws.bias, ws.kin);
+  cached_forward_kinematics(model, state, kin);
+  cached_forward_velocities(model, state, kin);
+  cached_forward_accelerations(model, state, ws.bias, kin);
 
   for (int li = 0; li < kLimbCount; ++li) {
     if (!ws.constrained[li]) continue;
     const Limb& limb = model.limbs[li];
     const int end = limb.segments[2];
-    const Vec3 p = ws.kin.origin[end];
-    const Vec3 v = ws.kin.linear_velocity[end];
-    const Vec3 w = ws.kin.angular_velocity[end];
+    const Vec3 p = kin.origin[end];
+    const Vec3 v = kin.linear_velocity[end];
+    const Vec3 w = kin.angular_velocity[end];
     Vec3 a, alpha;
     const LimbAnchor& anchor = tracking.anchors[li];
     if (anchor.active) {
       // Supporting: stay on the anchor (the feedback only removes numerical drift).
       a = (anchor.position - p) * o.anchor_stiffness - v * o.anchor_damping;
-      const Vec3 e = rotation_vector(to_quat(anchor.orientation * glm::transpose(ws.kin.rotation[end])));
+      const Vec3 e = rotation_vector(to_quat(anchor.orientation * glm::transpose(kin.rotation[end])));
       alpha = e * o.anchor_stiffness - w * o.anchor_damping;
     } else {
       // Spatial: a Ferguson curve to the desired end-effector pose at the horizon.
       const Vec3 pt = ws.lookahead_kin.origin[end], vt = ws.lookahead_kin.linear_velocity[end];
       for (int k = 0; k < 3; ++k) a[k] = ferguson_acceleration(p[k], v[k], pt[k], vt[k], T);
-      alpha = track_rotation(o, to_quat(ws.kin.rotation[end]), w, to_quat(ws.lookahead_kin.rotation[end]),
+      alpha = track_rotation(o, to_quat(kin.rotation[end]), w, to_quat(ws.lookahead_kin.rotation[end]),
                              ws.lookahead_kin.angular_velocity[end], T);
     }
-    const double sw = limb_swivel(model, limb.id, ws.kin);
-    const double swd = limb_swivel_rate(model, limb.id, state, ws.kin);
+    const double sw = limb_swivel(model, limb.id, kin);
+    const double swd = limb_swivel_rate(model, limb.id, state, kin);
     const double sw_t = sw + std::remainder(limb_swivel(model, limb.id, ws.lookahead_kin) - sw, 2 * M_PI);
     const double swd_t = limb_swivel_rate(model, limb.id, ws.lookahead_state, ws.lookahead_kin);
     const double sw_acc = ferguson_acceleration(sw, swd, sw_t, swd_t, T);
     std::array<double, 7> qdd{};
-    limb_ik_acceleration(model, limb.id, state, ws.kin, a, alpha, sw_acc, qdd);
+    limb_ik_acceleration(model, limb.id, state, kin, a, alpha, sw_acc, qdd);
     for (int i = 0; i < 7; ++i) out.qdd[limb.dofs[i]] = qdd[i];
   }
 }

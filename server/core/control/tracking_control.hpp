@@ -68,4 +68,11 @@ void track_motion(const Model& model, const BodyState& state, const Clip& clip, 
                   const TrackingState& tracking, const TrackingOptions& options,
                   TrackingWorkspace& ws, BodyAcceleration& out);
 
+/// The same, with the figure's kinematics computed in `figure` (kinematics_cache.hpp) instead
+/// of ws.kin: a caller that hands it the Kinematics its dynamics use (simulate_step) has the
+/// state's positions and velocities computed once for both.
+void track_motion(const Model& model, const BodyState& state, const Clip& clip, double t,
+                  const TrackingState& tracking, const TrackingOptions& options,
+                  TrackingWorkspace& ws, Kinematics& figure, BodyAcceleration& out);
+
 }  // namespace kinedyn

@@ -1,6 +1,7 @@
 #include "core/dynamics/inverse_dynamics.hpp"
 
 #include "core/dynamics/input_checks.hpp"
+#include "core/kinematics/kinematics_cache.hpp"
 
 namespace kinedyn {
 
@@ -99,9 +100,9 @@ const Eigen::VectorXd& inverse_dynamics(const Model& model, const BodyState& sta
     ws.acc.qdd = acc.qdd;
     a = &ws.acc;
   }
-  forward_kinematics(model, s, ws.kin);
-  forward_velocities(model, s, ws.kin);
-  forward_accelerations(model, s, *a, ws.kin);
+  cached_forward_kinematics(model, s, ws.kin);
+  cached_forward_velocities(model, s, ws.kin);
+  cached_forward_accelerations(model, s, *a, ws.kin);
   update_segment_inertias(model, loads, ws);
   newton_euler_backward(model, loads, Terms{true, true, true}, ws, ws.tau);
   check_finite_result(ws.tau, "inverse dynamics torque");
@@ -114,9 +115,9 @@ void bias_terms(const Model& model, const BodyState& state, const BodyLoads* loa
   check_state(model, state);
   check_loads(model, loads);
   const BodyState& s = effective_state(state, base, ws);
-  forward_kinematics(model, s, ws.kin);
-  forward_velocities(model, s, ws.kin);
-  forward_accelerations(model, s, ws.zero_acc, ws.kin);
+  cached_forward_kinematics(model, s, ws.kin);
+  cached_forward_velocities(model, s, ws.kin);
+  cached_forward_accelerations(model, s, ws.zero_acc, ws.kin);
   update_segment_inertias(model, loads, ws);
   newton_euler_backward(model, loads, Terms{true, false, false}, ws, ws.coriolis);
   newton_euler_backward(model, loads, Terms{false, true, false}, ws, ws.gravity);

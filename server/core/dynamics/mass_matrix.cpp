@@ -6,6 +6,7 @@
 #include "core/dynamics/composite_inertia.hpp"
 #include "core/dynamics/input_checks.hpp"
 #include "core/dynamics/inverse_dynamics.hpp"
+#include "core/kinematics/kinematics_cache.hpp"
 
 namespace kinedyn {
 
@@ -24,7 +25,7 @@ void prepare_mass_matrix(const Model& model, const BodyState& state, const BodyL
   check_workspace(model, ws);
   check_state(model, state);
   check_loads(model, loads);
-  forward_kinematics(model, state, ws.kin);
+  cached_forward_kinematics(model, state, ws.kin);
   update_segment_inertias(model, loads, ws);
   composite_inertias(model, loads, ws);
   coordinate_momenta(model, ws);
@@ -33,6 +34,11 @@ void prepare_mass_matrix(const Model& model, const BodyState& state, const BodyL
 const Eigen::MatrixXd& mass_matrix(const Model& model, const BodyState& state,
                                    const BodyLoads* loads, Base base, DynamicsWorkspace& ws) {
   prepare_mass_matrix(model, state, loads, ws);
+  return assemble_mass_matrix(model, base, ws);
+}
+
+const Eigen::MatrixXd& assemble_mass_matrix(const Model& model, Base base, DynamicsWorkspace& ws) {
+  check_workspace(model, ws);
   Eigen::MatrixXd& H = ws.H;
   const bool floating = base == Base::Floating;
   if (!floating && ws.H_has_root) H.topRows(kRootDofs).setZero(), H.leftCols(kRootDofs).setZero();

@@ -19,6 +19,11 @@ namespace kinedyn {
 const Eigen::MatrixXd& mass_matrix(const Model& model, const BodyState& state,
                                    const BodyLoads* loads, Base base, DynamicsWorkspace& ws);
 
+/// mass_matrix without its preparation: H from what prepare_mass_matrix, or zmp_derivatives
+/// with a valid ZMP (it computes the same composite inertias and momenta), left in `ws` for the
+/// same state and loads.  Bitwise mass_matrix's result for them, without recomputing them.
+const Eigen::MatrixXd& assemble_mass_matrix(const Model& model, Base base, DynamicsWorkspace& ws);
+
 /// O(n): FK positions, composite inertias and the coordinates' momenta, all that
 /// mass_matrix_entry / mass_matrix_block read.
 void prepare_mass_matrix(const Model& model, const BodyState& state, const BodyLoads* loads,

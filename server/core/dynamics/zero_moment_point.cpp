@@ -3,6 +3,7 @@
 #include "core/dynamics/composite_inertia.hpp"
 #include "core/dynamics/input_checks.hpp"
 #include "core/dynamics/inverse_dynamics.hpp"
+#include "core/kinematics/kinematics_cache.hpp"
 
 namespace kinedyn {
 
@@ -17,9 +18,9 @@ void run_kinematics(const Model& model, const BodyState& state, const BodyAccele
   check_state(model, state);
   check_acceleration(model, acc);
   check_loads(model, loads);
-  forward_kinematics(model, state, ws.kin);
-  forward_velocities(model, state, ws.kin);
-  forward_accelerations(model, state, acc, ws.kin);
+  cached_forward_kinematics(model, state, ws.kin);
+  cached_forward_velocities(model, state, ws.kin);
+  cached_forward_accelerations(model, state, acc, ws.kin);
   update_segment_inertias(model, loads, ws);
 }
 

@@ -18,7 +18,7 @@ BodyAcceleration BodyAcceleration::zero(const Model& model) {
   return a;
 }
 
-Kinematics::Kinematics(const Model& model) {
+Kinematics::Kinematics(const Model& model) : stamp(model) {
   const size_t n = model.segments.size();
   rotation.assign(n, Mat3(1.0));
   origin.assign(n, Vec3(0.0));
@@ -29,6 +29,8 @@ Kinematics::Kinematics(const Model& model) {
   linear_acceleration.assign(n, Vec3(0.0));
   dof_axis.assign(model.dofs.size(), Vec3(0.0));
   dof_frame_angular_velocity.assign(model.dofs.size(), Vec3(0.0));
+  dof_cos.assign(model.dofs.size(), 1.0);
+  dof_sin.assign(model.dofs.size(), 0.0);
 }
 
 Mat3 joint_rotation(const Model& model, int segment, const Eigen::VectorXd& q) {
@@ -41,7 +43,18 @@ Mat3 joint_rotation(const Model& model, int segment, const Eigen::VectorXd& q) {
   return r;
 }
 
+Mat3 joint_rotation(const Model& model, int segment, const Kinematics& k) {
+  const Segment& s = model.segments[segment];
+  Mat3 r(1.0);
+  for (int i = 0; i < s.dof_count; ++i) {
+    const int d = s.first_dof + i;
+    r = rotate_about_axis(r, model.dofs[d].axis, k.dof_cos[d], k.dof_sin[d]);
+  }
+  return r;
+}
+
 void forward_kinematics(const Model& model, const BodyState& state, Kinematics& out) {
+  out.stamp.positions = out.stamp.velocities = out.stamp.accelerations = false;
   const int n = model.segment_count();
   out.rotation[0] = to_mat3(state.root_orientation);
   out.origin[0] = state.root_position;
@@ -57,7 +70,10 @@ void forward_kinematics(const Model& model, const BodyState& state, Kinematics& 
       const int d = s.first_dof + k;
       const int a = static_cast<int>(model.dofs[d].axis);
       out.dof_axis[d] = r[a];  // the axis column of the frame it turns in
-      r = rotate_about_axis(r, model.dofs[d].axis, std::cos(state.q[d]), std::sin(state.q[d]));
+      const double c = std::cos(state.q[d]), sn = std::sin(state.q[d]);
+      out.dof_cos[d] = c;
+      out.dof_sin[d] = sn;
+      r = rotate_about_axis(r, model.dofs[d].axis, c, sn);
     }
     out.rotation[i] = r;
     out.com[i] = out.origin[i] + r * s.body.com;
@@ -69,6 +85,7 @@ void forward_kinematics(const Model& model, const BodyState& state, Kinematics& 
 }
 
 void forward_velocities(const Model& model, const BodyState& state, Kinematics& out) {
+  out.stamp.velocities = out.stamp.accelerations = false;
   out.angular_velocity[0] = state.root_angular_velocity;
   out.linear_velocity[0] = state.root_linear_velocity;
   for (int i = 1; i < model.segment_count(); ++i) {
@@ -88,6 +105,7 @@ void forward_velocities(const Model& model, const BodyState& state, Kinematics& 
 
 void forward_accelerations(const Model& model, const BodyState& state,
                            const BodyAcceleration& acc, Kinematics& out) {
+  out.stamp.accelerations = false;
   out.angular_acceleration[0] = acc.root_angular;
   out.linear_acceleration[0] = acc.root_linear;
   for (int i = 1; i < model.segment_count(); ++i) {

@@ -5,6 +5,7 @@
 // Kinematics is constructed for a model.
 #include <vector>
 
+#include "core/kinematics/kinematics_stamp.hpp"
 #include "core/model/state.hpp"
 
 namespace kinedyn {
@@ -24,9 +25,14 @@ struct Kinematics {
   // parent's plus the DOFs before it in the same joint).
   std::vector<Vec3> dof_axis;
   std::vector<Vec3> dof_frame_angular_velocity;
+  // Per DOF: cos and sin of its angle (positions pass), for the joint rotations of a frame.
+  std::vector<double> dof_cos, dof_sin;
 
   Vec3 body_com{0.0};  // whole-body centre of mass
   double body_mass = 0.0;
+
+  // The inputs of the passes above, for kinematics_cache.hpp.
+  KinematicsStamp stamp;
 };
 
 /// Positions: rotation, origin, com, dof_axis, body_com.
@@ -50,5 +56,9 @@ Vec3 point_acceleration(const Kinematics& k, int segment, const Vec3& world_p);
 
 /// The local rotation of a segment's joint from its angles: R = R_a0(θ0) R_a1(θ1) R_a2(θ2).
 Mat3 joint_rotation(const Model& model, int segment, const Eigen::VectorXd& q);
+
+/// The same from the cos and sin the positions pass kept (bitwise the same result, without
+/// evaluating them again).
+Mat3 joint_rotation(const Model& model, int segment, const Kinematics& k);
 
 }  // namespace kinedyn

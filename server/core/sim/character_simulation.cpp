@@ -6,6 +6,7 @@
 
 #include "core/dynamics/inverse_dynamics.hpp"
 #include "core/dynamics/mass_matrix.hpp"
+#include "core/kinematics/kinematics_cache.hpp"
 #include "core/sim/integrate.hpp"
 #include "core/sim/support_hold.hpp"
 
@@ -41,6 +42,7 @@ SimulationWorkspace::SimulationWorkspace(const Model& model)
       free_acc(Eigen::VectorXd::Zero(kRootDofs + model.dof_count())),
       free_matrix(
           Eigen::MatrixXd::Zero(kRootDofs + model.dof_count(), kRootDofs + model.dof_count())),
+      free_factor(model),
       free_solver(kRootDofs + model.dof_count()),
       inverse_inertia(model),
       before_impulse(BodyState::standing(model)) {}
@@ -96,15 +98,17 @@ namespace {
 /// cannot swing faster than its muscles allow, and the root's reaction keeps the momentum.
 /// The damping (c_j = λ H_jj) is implicit over the substep, (H + h C) a = [0; τ] − b − C q̇:
 /// unconditionally stable whatever the ratio of a light limb's inertia to the step.
+/// `h_current`: dyn.H already holds this state's floating-base H (the last substep's momentum
+/// projection formed it, and only velocities have changed since).
 void free_body_motion(const Model& model, CharacterSimulation& sim, SimulationWorkspace& ws,
-                      double h_step, double joint_damping) {
+                      double h_step, double joint_damping, bool h_current) {
   DynamicsWorkspace& dyn = ws.dynamic.dyn;
   const int n = model.dof_count();
   ws.acc.root_linear = Vec3(0.0);
   ws.acc.root_angular = Vec3(0.0);
   inverse_dynamics(model, sim.body, ws.acc, &sim.loads, Base::Floating, dyn);
   ws.free_tau = dyn.tau;  // H_·j θ̈ + b with a_r = 0
-  mass_matrix(model, sim.body, &sim.loads, Base::Floating, dyn);
+  if (!h_current) mass_matrix(model, sim.body, &sim.loads, Base::Floating, dyn);
   ws.root_inertia = dyn.H.topLeftCorner<6, 6>();
   const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> rr(ws.root_inertia);
   const Eigen::Matrix<double, 6, 1> a_r = rr.solve(-ws.free_tau.head<6>());
@@ -123,8 +127,16 @@ void free_body_motion(const Model& model, CharacterSimulation& sim, SimulationWo
   }
   // The root rows: 0 − b_r.
   ws.free_rhs.head<6>() = -(ws.free_tau.head<6>() - dyn.H.topRightCorner(6, n) * ws.acc.qdd);
-  ws.free_solver.compute(ws.free_matrix);
-  ws.free_acc = ws.free_solver.solve(ws.free_rhs);
+  // H + h C has H's sparsity (C is diagonal; two limbs share no inertia): its factorization
+  // along the kinematic tree (collision_inertia_factorization.hpp) costs Σ depth², a tenth of
+  // the dense LDLT it replaced, and solves the same system (to rounding, ~1e-15 relative).
+  if (ws.free_factor.factorize(ws.free_matrix)) {
+    ws.free_acc = ws.free_rhs;
+    ws.free_factor.solve_in_place(ws.free_acc);
+  } else {
+    ws.free_solver.compute(ws.free_matrix);
+    ws.free_acc = ws.free_solver.solve(ws.free_rhs);
+  }
   ws.acc.root_linear = Vec3(ws.free_acc[0], ws.free_acc[1], ws.free_acc[2]);
   ws.acc.root_angular = Vec3(ws.free_acc[3], ws.free_acc[4], ws.free_acc[5]);
   ws.acc.qdd = ws.free_acc.tail(n);
@@ -190,12 +202,16 @@ void rotate_figure(const Vec3& pivot, const Vec3& r, CharacterSimulation& sim) {
 void simulate_step(const Model& model, const Clip& clip, const SimulationSettings& settings,
                    CharacterSimulation& sim, SimulationWorkspace& ws) {
   const double dt = settings.dt, t = sim.motion_time;
-  forward_kinematics(model, sim.body, ws.kin);
+  // One Kinematics for the whole step (kinematics_cache.hpp): the anchors, tracking, inverse
+  // dynamics, the ZMP and the mass matrix all see the same state, whose positions and
+  // velocities are computed once (and not at all when the last step's support hold left them).
+  Kinematics& kin = ws.dynamic.dyn.kin;
+  cached_forward_kinematics(model, sim.body, kin);
   const bool lying = sim.fell && sim.lying;
-  if (!sim.fell || lying) update_anchors(model, clip, t, ws.kin, sim.tracking);
+  if (!sim.fell || lying) update_anchors(model, clip, t, kin, sim.tracking);
 
   // Controller: tracking (2.4), then dynamic control (2.5).
-  track_motion(model, sim.body, clip, t, sim.tracking, settings.tracking, ws.tracking, ws.acc);
+  track_motion(model, sim.body, clip, t, sim.tracking, settings.tracking, ws.tracking, kin, ws.acc);
   ws.tracking_acc = ws.acc;
   std::array<bool, kLimbCount> supporting{};
   for (int li = 0; li < kLimbCount; ++li) supporting[li] = sim.tracking.anchors[li].active;
@@ -217,8 +233,8 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     sim.velocity_bound_hits += bound_supported_root_acceleration(settings, ws.acc);
     integrate_euler(ws.acc, dt, sim.body);
     apply_joint_limits(model, sim.body);
-    keep_supporting_feet_in_reach(model, sim.tracking, sim.body, ws.kin);
-    hold_supporting_limbs(model, sim.tracking, sim.body, ws.kin);
+    keep_supporting_feet_in_reach(model, sim.tracking, sim.body, kin);
+    hold_supporting_limbs(model, sim.tracking, sim.body, kin);
   } else if (!balance.supported || sim.fell) {
     sim.regime = SupportRegime::Unsupported;
     if (!sim.fell) sim.lying = false;  // off the ground: the stand-up's stance is over
@@ -234,8 +250,8 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     for (int i = 0; i < substeps; ++i) {
       if (i > 0)
         track_motion(model, sim.body, clip, t + i * h, sim.tracking, settings.tracking, ws.tracking,
-                     ws.acc);
-      free_body_motion(model, sim, ws, h, settings.free_joint_damping);
+                     kin, ws.acc);
+      free_body_motion(model, sim, ws, h, settings.free_joint_damping, i > 0);
       // The momentum the step must end with: what the figure had, plus gravity's impulse
       // (and nothing about its centre of mass); free_body_motion left H of this state.
       const Eigen::Matrix<double, 6, 1> p0 = momentum(ws.dynamic.dyn.H, sim.body, ws.velocity);
@@ -296,8 +312,8 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     // its final pelvis is higher than this stance allows, and would pull the feet off the
     // ground).  Otherwise a pelvis pushed out of reach is left to the legs' closest pose.
     if (sim.lying && sim.body.root_linear_velocity.y > 0.0)
-      keep_supporting_feet_in_reach(model, sim.tracking, sim.body, ws.kin);
-    hold_supporting_limbs(model, sim.tracking, sim.body, ws.kin);
+      keep_supporting_feet_in_reach(model, sim.tracking, sim.body, kin);
+    hold_supporting_limbs(model, sim.tracking, sim.body, kin);
     if (sim.regime == SupportRegime::Tipping) {
       const Vec3 r = sim.tip_velocity * dt;
       rotate_figure(sim.tip_pivot, r, sim);

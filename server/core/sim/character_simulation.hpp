@@ -94,6 +94,8 @@ struct SimulationWorkspace {
   // Free-body forward dynamics (Unsupported regime): (H + h C) a = rhs.
   Eigen::VectorXd free_rhs, free_acc;  // 6 + n
   Eigen::MatrixXd free_matrix;         // (6 + n)²
+  InertiaFactorization free_factor;    // of free_matrix (H + h C keeps H's tree sparsity);
+  // free_solver only if free_factor finds it not positive definite.
   Eigen::LDLT<Eigen::MatrixXd> free_solver;
   InverseInertia inverse_inertia;
   ImpulseLimits impulse_limits;

@@ -34,22 +34,28 @@ InertiaFactorization::InertiaFactorization(const Model& model) {
 
 bool InertiaFactorization::factorize(const Eigen::MatrixXd& H) {
   const int nv = static_cast<int>(parent.size());
-  // Copy the ancestor entries (lower triangle: H(k, i) with i an ancestor of k).
-  for (int k = 0; k < nv; ++k)
-    for (int i = k; i >= 0; i = parent[i]) LD(k, i) = H(k, i);
+  // In place on the compressed rows: D on LD's diagonal, row k of L in l[row_begin[k], …) (its
+  // ancestors nearest first).  The ancestors of the m-th ancestor i of k are the rest of k's
+  // row, so the update of row i by row k runs over two contiguous ranges.  The same operations
+  // in the same order as on the dense ancestor entries: bitwise the same factors.
+  for (int k = 0; k < nv; ++k) {
+    LD(k, k) = H(k, k);
+    for (int e = row_begin[k]; e < row_begin[k + 1]; ++e) l[e] = H(k, ancestor[e]);
+  }
   for (int k = nv - 1; k >= 0; --k) {
     const double d = LD(k, k);
     if (!(d > 0.0) || !std::isfinite(d)) return false;
-    for (int i = parent[k]; i >= 0; i = parent[i]) {
-      const double a = LD(k, i) / d;
-      for (int j = i; j >= 0; j = parent[j]) LD(i, j) -= a * LD(k, j);
-      LD(k, i) = a;
+    const int end = row_begin[k + 1];
+    for (int m = row_begin[k]; m < end; ++m) {
+      const int i = ancestor[m];
+      const double a = l[m] / d;
+      LD(i, i) -= a * l[m];
+      double* li = l.data() + row_begin[i];
+      for (int t = m + 1; t < end; ++t) *li++ -= a * l[t];
+      l[m] = a;
     }
   }
-  for (int k = 0; k < nv; ++k) {
-    inverse_d[k] = 1.0 / LD(k, k);
-    for (int e = row_begin[k]; e < row_begin[k + 1]; ++e) l[e] = LD(k, ancestor[e]);
-  }
+  for (int k = 0; k < nv; ++k) inverse_d[k] = 1.0 / LD(k, k);
   return true;
 }
 

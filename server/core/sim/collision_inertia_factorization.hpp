@@ -22,7 +22,7 @@ struct InertiaFactorization {
   explicit InertiaFactorization(const Model& model);
 
   std::vector<int> parent;  // λ(k), -1 for coordinate 0
-  Eigen::MatrixXd LD;       // lower triangle: L below the diagonal, D on it (ancestor entries)
+  Eigen::MatrixXd LD;       // D on its diagonal (L is kept in l[] only)
   // L row by row for the solves, contiguous: row k's entries are [row_begin[k], row_begin[k+1])
   // of (ancestor[], l[]), its ancestors from the nearest up; inverse_d = 1 / D.
   std::vector<int> row_begin, ancestor;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/kinematics/kinematics_cache.hpp"
 #include "core/kinematics/limb_ik.hpp"
 
 namespace kinedyn {
@@ -13,7 +14,7 @@ bool hold_supporting_limbs(const Model& model, const TrackingState& tracking, Bo
   for (const auto& a : tracking.anchors) any = any || a.active;
   if (!any) return true;
   bool reachable = true;
-  forward_kinematics(model, state, k);
+  cached_forward_kinematics(model, state, k);
   for (int li = 0; li < kLimbCount; ++li) {
     const LimbAnchor& a = tracking.anchors[li];
     if (!a.active) continue;
@@ -24,8 +25,8 @@ bool hold_supporting_limbs(const Model& model, const TrackingState& tracking, Bo
     reachable = reachable && r.reachable;
     for (int i = 0; i < 7; ++i) state.q[limb.dofs[i]] = r.angles[i];
   }
-  forward_kinematics(model, state, k);
-  forward_velocities(model, state, k);
+  cached_forward_kinematics(model, state, k);
+  cached_forward_velocities(model, state, k);
   for (int li = 0; li < kLimbCount; ++li) {
     const LimbAnchor& a = tracking.anchors[li];
     if (!a.active) continue;
@@ -44,7 +45,7 @@ double keep_supporting_feet_in_reach(const Model& model, const TrackingState& tr
   bool any = false;
   for (int leg = 0; leg < 2; ++leg) any = any || tracking.anchors[leg].active;
   if (!any) return 0.0;
-  forward_kinematics(model, state, k);
+  cached_forward_kinematics(model, state, k);
   for (int leg = 0; leg < 2; ++leg) {
     const LimbAnchor& a = tracking.anchors[leg];
     if (!a.active) continue;

@@ -119,7 +119,7 @@ void compute_frame_pose(Character& c) {
   const Model& m = *c.model;
   c.pose.rotation[0] = c.state.root_orientation;
   for (int i = 1; i < m.segment_count(); ++i)
-    c.pose.rotation[i] = to_quat(joint_rotation(m, i, c.state.q));
+    c.pose.rotation[i] = to_quat(joint_rotation(m, i, c.kinematics));  // of c.state
 }
 
 void sync_from_world_state(Character& c) {

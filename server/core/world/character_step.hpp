@@ -52,7 +52,8 @@ struct StepContext {
 
 void step_character(const StepContext& ctx, Character& character);
 
-/// Fills character.pose from character.state (root orientation, joint rotations).
+/// Fills character.pose from character.state (root orientation, joint rotations) and
+/// character.kinematics, its forward kinematics (computed just before).
 void compute_frame_pose(Character& character);
 
 /// Re-derives the world state's kinematics and pose and the clip-frame state after
