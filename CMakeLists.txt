@@ -21,6 +21,14 @@ if(KINEDYN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets (fuzz/, make fuzz): clang only; every library gets coverage + ASan + UBSan.
+option(KINEDYN_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(KINEDYN_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
@@ -156,3 +164,7 @@ if(KINEDYN_SERVER AND (NOT KINEDYN_SANITIZE OR KINEDYN_SERVER_SANITIZE))
   endif()
 endif()
 # ==== end of the animation server block ======================================================
+
+if(KINEDYN_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -22,7 +22,7 @@ APT_PACKAGES := cmake ninja-build g++ pkg-config libglm-dev libeigen3-dev libgte
                 protobuf-compiler-grpc nlohmann-json3-dev python3-venv python3-dev ccache
 
 .PHONY: all deps venv configure build test test-cpp test-python test-asan bench bench-compare \
-        demo run lint format clean help web
+        demo run lint format clean help web fuzz fuzz-build
 
 all: build
 
@@ -35,6 +35,7 @@ help:
 	@echo "make web          build the live viewer's page (clients/web/dist) for kinedyn view"
 	@echo "make run          the animation server on 127.0.0.1:50051 (SERVER_ARGS=... for more flags)"
 	@echo "make lint / format  clang-format + ruff"
+	@echo "make fuzz         libFuzzer targets (clang, ASan + UBSan) in $(FUZZ_BUILD), FUZZ_SECONDS=N each"
 
 # ---- bootstrap ---------------------------------------------------------------------------
 .stamp:
@@ -144,6 +145,44 @@ demo: build
 run: build
 	@exec $(BUILD)/kinedyn-server --listen 127.0.0.1:50051 $(SERVER_ARGS)
 
+# ---- fuzzing (fuzz/README.md) -------------------------------------------------------------
+# clang (Debian's, with libFuzzer) only for this target; build-fuzz holds only the libraries the
+# targets link.  Each target runs FUZZ_SECONDS on its corpus: seeds from the shipped files
+# (tools/fuzz_seeds.py) plus fuzz/regressions/TARGET, the inputs that once failed.
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := bvh deepmimic_character deepmimic_motion model_json keyframed_action clip_json \
+                obj_garment retarget_map requests
+
+.stamp/clang: | .stamp
+	@command -v clang++ >/dev/null || { \
+	  if [ "$$(id -u)" = 0 ]; then echo "[deps] installing clang (make fuzz)"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang >/dev/null || exit 1; \
+	  else echo "[deps] clang is missing; run:"; echo "  sudo apt-get install -y clang"; exit 1; fi; }
+	@touch $@
+
+$(FUZZ_BUILD)/build.ninja: .stamp/apt .stamp/clang CMakeLists.txt fuzz/CMakeLists.txt
+	@CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -G Ninja -DKINEDYN_FUZZ=ON -DKINEDYN_PYTHON=OFF \
+	  -DKINEDYN_BENCH=OFF -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" >/dev/null
+
+fuzz-build: $(FUZZ_BUILD)/build.ninja
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(filter-out fuzz_requests,$(FUZZ_TARGETS:%=fuzz_%))
+	@$(if $(filter requests,$(FUZZ_TARGETS)),cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_requests fuzz_request_seeds)
+
+fuzz: fuzz-build
+	@$(PYTHON) tools/fuzz_seeds.py --out $(FUZZ_BUILD)/corpus \
+	  $(if $(filter requests,$(FUZZ_TARGETS)),--request-seeds $(FUZZ_BUILD)/fuzz_request_seeds)
+	@mkdir -p $(FUZZ_BUILD)/artifacts
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p fuzz/regressions/$$t; echo "== fuzz_$$t ($(FUZZ_SECONDS) s)"; \
+	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  $(FUZZ_BUILD)/fuzz_$$t $(FUZZ_BUILD)/corpus/$$t fuzz/regressions/$$t -max_total_time=$(FUZZ_SECONDS) \
+	    -timeout=20 -rss_limit_mb=2560 -max_len=65536 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t- 2>$(FUZZ_BUILD)/fuzz_$$t.log \
+	    || { tail -n 60 $(FUZZ_BUILD)/fuzz_$$t.log; echo "fuzz_$$t FAILED: input in $(FUZZ_BUILD)/artifacts/"; exit 1; }; \
+	  grep -E "^stat::number_of_executed_units|^stat::average_exec_per_sec|^Done" $(FUZZ_BUILD)/fuzz_$$t.log | tr '\n' ' '; echo; \
+	done
+
 # ---- hygiene -----------------------------------------------------------------------------
 lint: $(VENV)/.installed
 	@$(VENV)/bin/ruff check clients tests tools
@@ -154,4 +193,4 @@ format: $(VENV)/.installed
 	@clang-format -i $$(git ls-files 'server/*.cpp' 'server/*.hpp' 'bindings/*.cpp' 'tests/cpp/*.cpp')
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) out

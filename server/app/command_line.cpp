@@ -64,6 +64,7 @@ const char* usage() {
          "  --max-subscribers N         streams per world (default 64)\n"
          "  --max-worlds N              worlds (default 256)\n"
          "  --max-sessions N            open sessions (default 4096)\n"
+         "  --max-sessions-per-client N open sessions from one client address (default 256)\n"
          "  --subscriber-queue N        frames a stream may fall behind before it loses frames\n"
          "                              (default 8)\n"
          "  --auth-secret-file F        OpenSession must present this file's contents (trailing\n"
@@ -112,6 +113,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       o.max_worlds = static_cast<int>(integer(flag, v, 1, 100000));
     } else if (flag == "--max-sessions") {
       o.max_sessions = static_cast<int>(integer(flag, v, 1, 10000000));
+    } else if (flag == "--max-sessions-per-client") {
+      o.max_sessions_per_client = static_cast<int>(integer(flag, v, 1, 10000000));
     } else if (flag == "--subscriber-queue") {
       o.subscriber_queue_frames = static_cast<int>(integer(flag, v, 1, 1024));
     } else if (flag == "--auth-secret-file") {

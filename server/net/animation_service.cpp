@@ -1,5 +1,6 @@
 #include "net/animation_service.hpp"
 
+#include "net/client_address.hpp"
 #include "net/frames_reactor.hpp"
 #include "net/log.hpp"
 #include "net/play_reactor.hpp"
@@ -65,8 +66,9 @@ grpc::ServerUnaryReactor* AnimationService::serve(
 
 grpc::ServerUnaryReactor* AnimationService::OpenSession(Ctx* ctx, const v1::OpenSessionRequest* req,
                                                         v1::OpenSessionResponse* resp) {
-  grpc::Status status = state_.shutting_down() ? unavailable("server shutting down")
-                                               : open_session(state_, *req, *resp);
+  grpc::Status status = state_.shutting_down()
+                            ? unavailable("server shutting down")
+                            : open_session(state_, *req, *resp, client_address(ctx->peer()));
   log_result("OpenSession", resp->session_id(), status);
   grpc::ServerUnaryReactor* r = ctx->DefaultReactor();
   r->Finish(status);

@@ -10,7 +10,9 @@
 
 namespace kinedyn::net {
 
-grpc::Status open_session(ServerState&, const v1::OpenSessionRequest&, v1::OpenSessionResponse&);
+/// `client`: who asks (client_address of the peer), for the per-client session cap.
+grpc::Status open_session(ServerState&, const v1::OpenSessionRequest&, v1::OpenSessionResponse&,
+                          const std::string& client = "local");
 grpc::Status close_session(ServerState&, const Session&, const v1::CloseSessionRequest&,
                            v1::CloseSessionResponse&);
 

@@ -21,6 +21,7 @@ struct ServerOptions {
   int max_subscribers_per_world = 64;
   int max_worlds = 256;
   int max_sessions = 4096;
+  int max_sessions_per_client = 256;  // open at once from one client address
   int subscriber_queue_frames = 8;  // frames a subscriber may fall behind before losing some
 
   std::string auth_secret;                // empty: no secret needed to open a session

@@ -31,6 +31,7 @@ struct Session {
   SessionId id = 0;
   std::string token;
   std::string client_name;
+  std::string client;  // the peer's address without its port (client_address.hpp)
   RateLimiter limiter;
   int characters = 0;  // alive or queued, over all worlds (guarded by ServerState::mutex)
 
@@ -77,6 +78,7 @@ class ServerState {
   std::mutex mutex;
   std::unordered_map<std::string, std::shared_ptr<Session>> sessions;  // by token
   std::unordered_map<SessionId, Session*> sessions_by_id;
+  std::unordered_map<std::string, int> sessions_per_client;  // open sessions by Session::client
   std::map<world::WorldId, WorldEntry> worlds;
   std::unordered_map<world::CharacterId, CharacterEntry> characters;
   SessionId next_session = 1;

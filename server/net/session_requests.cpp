@@ -1,5 +1,7 @@
 // OpenSession and CloseSession.
-#include <random>
+#include <sys/random.h>
+
+#include <cerrno>
 
 #include "core/world/command_checks.hpp"
 #include "net/log.hpp"
@@ -11,16 +13,25 @@ namespace kinedyn::net {
 
 namespace {
 
-// 128 random bits as hex: unguessable session tokens.
-std::string new_token() {
-  std::random_device rd;
-  static const char* hex = "0123456789abcdef";
-  std::string t;
-  for (int i = 0; i < 4; ++i) {
-    std::uint32_t r = rd();
-    for (int k = 0; k < 8; ++k, r >>= 4) t += hex[r & 15u];
+// 128 bits from the kernel's CSPRNG (getrandom(2), the source of /dev/urandom) as 32 hex
+// digits: unguessable session tokens, independent of the session id and of every other token.
+// std::random_device is not used: what it draws from is the library's choice.
+bool new_token(std::string& t) {
+  unsigned char bytes[16];
+  std::size_t got = 0;
+  while (got < sizeof bytes) {
+    const ssize_t n = getrandom(bytes + got, sizeof bytes - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    got += static_cast<std::size_t>(n);
   }
-  return t;
+  static const char* hex = "0123456789abcdef";
+  t.clear();
+  for (unsigned char b : bytes) {
+    t += hex[b >> 4];
+    t += hex[b & 15u];
+  }
+  return true;
 }
 
 // Compares without an early exit, so timing does not reveal how much of a guess was right.
@@ -34,20 +45,31 @@ bool same_secret(const std::string& a, const std::string& b) {
 }  // namespace
 
 grpc::Status open_session(ServerState& st, const v1::OpenSessionRequest& req,
-                          v1::OpenSessionResponse& resp) {
+                          v1::OpenSessionResponse& resp, const std::string& client) {
   if (grpc::Status s = from_check(world::check_name("client_name", req.client_name())); !s.ok())
     return s;
   const ServerOptions& o = st.options();
   if (!o.auth_secret.empty() && !same_secret(req.secret(), o.auth_secret))
     return unauthenticated(req.secret().empty() ? "secret: this server requires a secret"
                                                 : "secret: wrong secret");
+  std::string token;
+  if (!new_token(token)) return internal_error("session token: getrandom failed");
   std::shared_ptr<Session> session;
   {
     std::lock_guard<std::mutex> lock(st.mutex);
     if (static_cast<int>(st.sessions.size()) >= o.max_sessions)
       return resource_exhausted("sessions: " + std::to_string(o.max_sessions) + " open, the limit");
-    session = std::make_shared<Session>(st.next_session++, new_token(), req.client_name(),
+    // Every per-session limit is multiplied by the sessions a client holds: they are capped too.
+    int& held = st.sessions_per_client[client];
+    if (held >= o.max_sessions_per_client) {
+      if (held == 0) st.sessions_per_client.erase(client);
+      return resource_exhausted("sessions per client: " + client + " has " + std::to_string(held) +
+                                " of " + std::to_string(o.max_sessions_per_client));
+    }
+    ++held;
+    session = std::make_shared<Session>(st.next_session++, std::move(token), req.client_name(),
                                         o.max_requests_per_second, o.max_request_burst);
+    session->client = client;
     st.sessions.emplace(session->token, session);
     st.sessions_by_id.emplace(session->id, session.get());
   }
@@ -65,7 +87,7 @@ grpc::Status open_session(ServerState& st, const v1::OpenSessionRequest& req,
   l->set_max_worlds(o.max_worlds);
   l->set_max_sessions(o.max_sessions);
   log(LogLevel::Info, "session_opened",
-      {{"session", session->id}, {"client", session->client_name}});
+      {{"session", session->id}, {"client", session->client_name}, {"peer", client}});
   return grpc::Status::OK;
 }
 
@@ -99,7 +121,12 @@ grpc::Status close_session(ServerState& st, const Session& session, const v1::Cl
   }
   {
     std::lock_guard<std::mutex> lock(st.mutex);
-    st.sessions_by_id.erase(session.id);
+    // Once only, however many CloseSession calls race for the same session.
+    if (st.sessions_by_id.erase(session.id) != 0) {
+      if (auto held = st.sessions_per_client.find(session.client);
+          held != st.sessions_per_client.end() && --held->second <= 0)
+        st.sessions_per_client.erase(held);
+    }
     st.sessions.erase(session.token);
   }
   resp.set_characters_despawned(despawned);

@@ -44,11 +44,16 @@ def open_client(args, fresh: bool = False):
     from kinedyn.client.connection import _CHANNEL_OPTIONS, Client, Session
 
     secret = pathlib.Path(args.secret_file).read_text().strip() if args.secret_file else None
+    ca = pathlib.Path(args.tls_ca).read_bytes() if getattr(args, "tls_ca", None) else None
     path = session_path(args)
     if not fresh and path.is_file():
         try:
             stored = json.loads(path.read_text())
-            channel = grpc.insecure_channel(args.server, _CHANNEL_OPTIONS)
+            channel = (
+                grpc.secure_channel(args.server, grpc.ssl_channel_credentials(ca), _CHANNEL_OPTIONS)
+                if ca
+                else grpc.insecure_channel(args.server, _CHANNEL_OPTIONS)
+            )
             c = Client(
                 channel, Session(stored["token"], stored["session_id"], stored["tick_hz"], None), args.server
             )
@@ -60,7 +65,7 @@ def open_client(args, fresh: bool = False):
         except (ValueError, KeyError):
             pass
     try:
-        c = connect(args.server, secret=secret, name="kinedyn-cli")
+        c = connect(args.server, secret=secret, name="kinedyn-cli", root_certificates=ca)
     except KinedynError as exc:
         raise CliError(f"{args.server}: {exc}") from None
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -243,6 +248,7 @@ def register(sub):
         "--server", default=DEFAULT_SERVER, help="HOST:PORT (default $KINEDYN_SERVER or 127.0.0.1:50051)"
     )
     p.add_argument("--secret-file", help="the server's --auth-secret-file, if it has one")
+    p.add_argument("--tls-ca", help="PEM CA certificate to trust: connect over TLS (the server's --tls-cert)")
     p.add_argument("--session", help="session file (default ~/.cache/kinedyn/session-HOST_PORT.json)")
     cs = p.add_subparsers(dest="client_command", required=True)
 

@@ -17,6 +17,13 @@ namespace {
 using json_util::Json;
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kFrameRate = 30.0;
+constexpr double kMaxDuration = 600.0;  // s: the longest keyframed action baked
+
+std::string shortest(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
 
 // Channels: 0..2 root offset, 3..5 root rotation (pitch x, yaw y, roll z; R = Ry Rx Rz),
 // then one per model DOF.
@@ -66,6 +73,9 @@ Clip build_keyframed_action(const std::string& text, const std::string& source, 
     const double t = r.number(key, "t", path);
     if (k == 0 && t != 0.0) r.fail(path + ".t", "the first key is at t = 0");
     if (k > 0 && !(t > times.back())) r.fail(path + ".t", "key times must increase");
+    // An action is seconds long; a key at t = 1e9 would bake 3e10 frames before any check.
+    if (!(t <= kMaxDuration))
+      r.fail(path + ".t", "at most " + std::to_string(static_cast<int>(kMaxDuration)) + " s");
     std::vector<double> pose(channels, 0.0);
     if (key.contains("root_offset")) {
       const Vec3 o = r.vec3(key, "root_offset", path);
@@ -123,6 +133,9 @@ Clip build_keyframed_action(const std::string& text, const std::string& source, 
         ConstraintInterval c;
         c.begin = iv[0].get<double>();
         c.end = iv[1].get<double>();
+        // Within the action: the support IK below indexes frames by these times.
+        if (!(c.begin >= 0.0 && c.begin < c.end && c.end <= duration + 1e-9))
+          r.fail(path, "expected 0 <= begin < end <= " + shortest(duration) + " (the last key)");
         if (!parse_constraint(iv[2].get<std::string>(), c.kind)) r.fail(path, "unknown constraint kind");
         clip.constraints[static_cast<int>(part)].push_back(c);
       }

@@ -15,6 +15,21 @@ Json parse(const std::string& text, const std::string& source) {
     const auto colon = what.find(": ", what.find("parse error"));
     throw input_error(source, line,
                       "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
+  } catch (const Json::out_of_range& e) {
+    // A number beyond double ("1e400"): "[json.exception.out_of_range.406] number overflow
+    // parsing '1e400'".  No byte offset is given; the line is that of the number's first use.
+    std::string what = e.what();
+    const auto bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    int line = 0;
+    if (const auto q = what.find('\''); q != std::string::npos) {
+      const std::string token = what.substr(q + 1, what.rfind('\'') - q - 1);
+      if (const auto at = text.find(token); !token.empty() && at != std::string::npos)
+        line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+    }
+    throw input_error(source, line, "invalid JSON: " + what);
+  } catch (const Json::exception& e) {
+    throw input_error(source, 0, std::string("invalid JSON: ") + e.what());
   }
 }
 

@@ -231,12 +231,23 @@ class Parser {
       fail(dt.line, "Frame Time must be > 0, found " + std::string(dt.text));
 
     const int nc = bvh.channel_count;
-    bvh.motion.resize(bvh.frame_count, nc);
+    // Rows for the frames the rest of the file can hold, not for what 'Frames:' claims: a short
+    // file claiming two billion frames is an error below, not a 100 GB allocation first.
+    const std::size_t holdable = (tokens_.size() - pos_) / static_cast<std::size_t>(nc);
+    bvh.motion.resize(static_cast<Eigen::Index>(std::min<std::size_t>(
+                          static_cast<std::size_t>(bvh.frame_count), holdable)),
+                      nc);
     int frame = 0;
     while (!at_end()) {
       const int line = peek().line;
       if (frame == bvh.frame_count)
         fail(line, "more frame lines than 'Frames: " + std::to_string(bvh.frame_count) + "'");
+      if (frame == bvh.motion.rows()) {  // fewer values left than one more whole frame
+        int k = 0;
+        while (!at_end() && peek().line == line) next(), ++k;
+        fail(line, "frame " + std::to_string(frame) + " has " + std::to_string(k) +
+                       " values; the hierarchy has " + std::to_string(nc) + " channels");
+      }
       int k = 0;
       while (!at_end() && peek().line == line) {
         const Token& t = next();

@@ -278,7 +278,18 @@ RetargetedMotion retarget_motion(const SourceMotion& src, const Model& model, co
 
   // Output frames.
   const double dt = options.frame_time;
-  const int frames = static_cast<int>(std::floor(src.duration() / dt + 1e-6)) + 1;
+  const double duration = src.duration();
+  if (!(duration <= kMaxRetargetSeconds))
+    throw input_error(src.source, 0,
+                      "the motion lasts " + std::to_string(duration) + " s; at most " +
+                          std::to_string(static_cast<int>(kMaxRetargetSeconds)) +
+                          " s can be retargeted");
+  const double whole = std::floor(duration / dt + 1e-6) + 1;
+  if (!(whole <= kMaxRetargetFrames))
+    throw input_error(src.source, 0,
+                      "the motion would be " + std::to_string(whole) + " output frames; at most " +
+                          std::to_string(static_cast<int>(kMaxRetargetFrames)));
+  const int frames = static_cast<int>(whole);
   if (frames < 2) throw input_error(src.source, 0, "the motion is shorter than one output frame");
   report.frames = frames;
   if (foot_lift && static_cast<int>(foot_lift->size()) != frames)

@@ -37,6 +37,12 @@ struct RetargetOptions {
   double frame_time = 1.0 / 30.0;  // output sampling, s
 };
 
+/// The longest motion retargeted (s) and the most output frames: a two-frame file with a
+/// frame time of hours would otherwise ask for millions of frames.  Every shipped and CMU
+/// motion is well under a minute.
+inline constexpr double kMaxRetargetSeconds = 600.0;
+inline constexpr double kMaxRetargetFrames = 72000.0;  // 600 s at 120 Hz
+
 struct DofLimitViolation {
   int dof = -1;
   int frames = 0;           // frames outside [lower, upper]
