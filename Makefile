@@ -151,8 +151,9 @@ run: build
 # (tools/fuzz_seeds.py) plus fuzz/regressions/TARGET, the inputs that once failed.
 FUZZ_BUILD   ?= build-fuzz
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS := bvh deepmimic_character deepmimic_motion model_json keyframed_action clip_json \
-                obj_garment retarget_map requests
+FUZZ_PARSERS := bvh deepmimic_character deepmimic_motion model_json keyframed_action clip_json \
+                obj_garment retarget_map
+FUZZ_TARGETS ?= $(FUZZ_PARSERS) requests
 
 .stamp/clang: | .stamp
 	@command -v clang++ >/dev/null || { \
@@ -173,15 +174,16 @@ fuzz: fuzz-build
 	@$(PYTHON) tools/fuzz_seeds.py --out $(FUZZ_BUILD)/corpus \
 	  $(if $(filter requests,$(FUZZ_TARGETS)),--request-seeds $(FUZZ_BUILD)/fuzz_request_seeds)
 	@mkdir -p $(FUZZ_BUILD)/artifacts
-	@for t in $(FUZZ_TARGETS); do \
+	@n=0; for t in $(FUZZ_TARGETS); do \
 	  mkdir -p fuzz/regressions/$$t; echo "== fuzz_$$t ($(FUZZ_SECONDS) s)"; \
 	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  $(FUZZ_BUILD)/fuzz_$$t $(FUZZ_BUILD)/corpus/$$t fuzz/regressions/$$t -max_total_time=$(FUZZ_SECONDS) \
 	    -timeout=20 -rss_limit_mb=2560 -max_len=65536 -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t- 2>$(FUZZ_BUILD)/fuzz_$$t.log \
 	    || { tail -n 60 $(FUZZ_BUILD)/fuzz_$$t.log; echo "fuzz_$$t FAILED: input in $(FUZZ_BUILD)/artifacts/"; exit 1; }; \
-	  grep -E "^stat::number_of_executed_units|^stat::average_exec_per_sec|^Done" $(FUZZ_BUILD)/fuzz_$$t.log | tr '\n' ' '; echo; \
-	done
+	  grep -E "^stat::number_of_executed_units|^stat::average_exec_per_sec" $(FUZZ_BUILD)/fuzz_$$t.log | tr '\n' ' '; echo; \
+	  n=$$((n + 1)); \
+	done; echo "fuzz: $$n passed, 0 failed"
 
 # ---- hygiene -----------------------------------------------------------------------------
 lint: $(VENV)/.installed
