@@ -136,6 +136,12 @@ if(KINEDYN_SERVER AND (NOT KINEDYN_SANITIZE OR KINEDYN_SERVER_SANITIZE))
   target_compile_options(kinedyn-server PRIVATE ${KINEDYN_WARNINGS})
   set_target_properties(kinedyn-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+  # kinedyn-replay: re-runs a --record command log without the network (net/replay.hpp).
+  add_executable(kinedyn-replay ${CMAKE_SOURCE_DIR}/server/replay/main.cpp)
+  target_link_libraries(kinedyn-replay PRIVATE kinedyn_net)
+  target_compile_options(kinedyn-replay PRIVATE ${KINEDYN_WARNINGS})
+  set_target_properties(kinedyn-replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
   # The world benchmark also measures frame encoding (server/net, no network).
   if(TARGET bench_world)
     target_link_libraries(bench_world PRIVATE kinedyn_net)

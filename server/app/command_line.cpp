@@ -71,7 +71,9 @@ const char* usage() {
          "  --tls-cert F --tls-key F    serve TLS with this PEM certificate chain and key\n"
          "  --data-dir DIR              models/, actions/, clips/ (default: the repository's "
          "data/)\n"
-         "  --log-level LEVEL           debug, info, warn or error (default info)\n";
+         "  --log-level LEVEL           debug, info, warn or error (default info)\n"
+         "  --record FILE               write every command the worlds apply, with its tick, to\n"
+         "                              FILE (`kinedyn replay FILE --out DIR` re-runs it)\n";
 }
 
 CommandLine parse_command_line(const std::vector<std::string>& args) {
@@ -120,6 +122,9 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       cert_file = v;
     } else if (flag == "--tls-key") {
       key_file = v;
+    } else if (flag == "--record") {
+      if (v.empty()) throw Error(flag + ": needs a file name");
+      o.record_path = v;
     } else if (flag == "--data-dir") {
       o.data_dir = v;
     } else if (flag == "--log-level") {

@@ -54,6 +54,31 @@ grpc::Status list_actions(ServerState& st, const Session&, const v1::ListActions
   return grpc::Status::OK;
 }
 
+grpc::Status import_upload(const v1::UploadClipRequest& req, std::shared_ptr<const Clip>& clip) {
+  const v1::ClipOptions& o = req.options();
+  // The importer reads files: the bytes go to a private file named as the client calls it.
+  UploadDir dir;
+  if (dir.path.empty()) return internal_error("UploadClip: cannot create a temporary directory");
+  const std::string file = dir.path + "/" + req.name() + ".bvh";
+  ImportOptions options;
+  options.map = o.map();
+  options.scale = o.scale();
+  options.skip_frames = static_cast<int>(o.skip_frames());
+  if (o.has_t_init()) options.t_init = o.t_init();
+  if (o.has_t_term()) options.t_term = o.t_term();
+  ImportResult imported;
+  try {
+    write_file_atomically(file, req.bvh());
+    imported = import_clip(file, options);
+  } catch (const Error& e) {
+    return invalid_argument("bvh: " + strip_prefix(e.what(), dir.path + "/"));
+  }
+  imported.clip.name = req.name();
+  imported.clip.source = "upload:" + req.name() + ".bvh";
+  clip = std::make_shared<const Clip>(std::move(imported.clip));
+  return grpc::Status::OK;
+}
+
 grpc::Status upload_clip(ServerState& st, const Session& session, const v1::UploadClipRequest& req,
                          v1::UploadClipResponse& resp) {
   if (grpc::Status s = from_check(world::check_name("name", req.name())); !s.ok()) return s;
@@ -78,29 +103,18 @@ grpc::Status upload_clip(ServerState& st, const Session& session, const v1::Uplo
     return {grpc::StatusCode::ALREADY_EXISTS,
             "name: an action '" + req.name() + "' exists (" + existing.source + ")"};
 
-  // The importer reads files: the bytes go to a private file named as the client calls it.
-  UploadDir dir;
-  if (dir.path.empty()) return internal_error("UploadClip: cannot create a temporary directory");
-  const std::string file = dir.path + "/" + req.name() + ".bvh";
-  ImportOptions options;
-  options.map = o.map();
-  options.scale = o.scale();
-  options.skip_frames = static_cast<int>(o.skip_frames());
-  if (o.has_t_init()) options.t_init = o.t_init();
-  if (o.has_t_term()) options.t_term = o.t_term();
-  ImportResult imported;
-  try {
-    write_file_atomically(file, req.bvh());
-    imported = import_clip(file, options);
-  } catch (const Error& e) {
-    return invalid_argument("bvh: " + strip_prefix(e.what(), dir.path + "/"));
+  std::shared_ptr<const Clip> clip;
+  if (grpc::Status s = import_upload(req, clip); !s.ok()) return s;
+  {
+    // Under the state's lock when recording, so the log orders the upload among the commands
+    // (a spawn or request after it in the log saw it).
+    std::unique_lock<std::mutex> lock(st.mutex, std::defer_lock);
+    if (st.recorder) lock.lock();
+    if (!st.actions.add_upload(req.name(), clip))
+      return {grpc::StatusCode::ALREADY_EXISTS, "name: an action '" + req.name() + "' exists"};
+    st.action_libraries.add_upload(clip);  // playable by every model it fits
+    if (st.recorder) st.recorder->upload(req);
   }
-  imported.clip.name = req.name();
-  imported.clip.source = "upload:" + req.name() + ".bvh";
-  auto clip = std::make_shared<const Clip>(std::move(imported.clip));
-  if (!st.actions.add_upload(req.name(), clip))
-    return {grpc::StatusCode::ALREADY_EXISTS, "name: an action '" + req.name() + "' exists"};
-  st.action_libraries.add_upload(clip);  // playable by every model it fits
   resp.mutable_action()->set_name(req.name());
   resp.mutable_action()->set_source("upload");
   resp.set_frames(clip->frame_count);
@@ -188,6 +202,7 @@ grpc::Status request_action(ServerState& st, const Session& session,
           *w, world::ActionRequestCommand{req.character_id(), std::move(request)}, tick);
       !s.ok())
     return s;
+  if (st.recorder) st.recorder->action(w->world->id(), tick, req);
   // The next request's prediction sees this one before the tick applies it (under st.mutex,
   // so the order is the submission order).
   c->synth->record_accepted(std::move(action), transition, timing);

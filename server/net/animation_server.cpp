@@ -38,6 +38,7 @@ AnimationServer::~AnimationServer() { shutdown(std::chrono::milliseconds(0)); }
 
 std::string AnimationServer::start() {
   const ServerOptions& o = state_.options();
+  state_.open_recorder();
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

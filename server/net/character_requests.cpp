@@ -97,6 +97,7 @@ grpc::Status spawn(ServerState& st, const Session& session, const v1::SpawnReque
   if (grpc::Status s = submit_locked(*w, world::SpawnCommand{std::move(built.character)}, tick);
       !s.ok())
     return s;
+  if (st.recorder) st.recorder->spawn(req.world_id(), tick, id, req);
   ++st.next_character;
   st.characters[id] = CharacterEntry{req.world_id(), session.id, model, {0.0, 0.0}, cell};
   ++self.characters;
@@ -118,6 +119,7 @@ grpc::Status despawn(ServerState& st, const Session& session, const v1::DespawnR
   world::Tick tick = 0;
   if (grpc::Status s = submit_locked(*w, world::DespawnCommand{req.character_id()}, tick); !s.ok())
     return s;
+  if (st.recorder) st.recorder->despawn(w->world->id(), tick, req.character_id());
   if (auto owner = st.sessions_by_id.find(c->owner); owner != st.sessions_by_id.end())
     --owner->second->characters;
   --w->characters;

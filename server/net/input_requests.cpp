@@ -35,6 +35,7 @@ grpc::Status apply_impulse(ServerState& st, const Session& session,
   cmd.impulse.impulse = impulse;
   world::Tick tick = 0;
   if (grpc::Status s = submit_locked(*w, cmd, tick); !s.ok()) return s;
+  if (st.recorder) st.recorder->impulse(w->world->id(), tick, cmd);
   resp.set_tick(tick);
   return grpc::Status::OK;
 }
@@ -59,6 +60,7 @@ grpc::Status apply_force(ServerState& st, const Session& session, const v1::Appl
   cmd.force.duration = req.duration();
   world::Tick tick = 0;
   if (grpc::Status s = submit_locked(*w, cmd, tick); !s.ok()) return s;
+  if (st.recorder) st.recorder->force(w->world->id(), tick, cmd);
   resp.set_tick(tick);
   return grpc::Status::OK;
 }
@@ -80,10 +82,9 @@ grpc::Status attach_load(ServerState& st, const Session& session, const v1::Atta
     return failed_precondition("hand: " + v1::Hand_Name(req.hand()) + " already holds " +
                                std::to_string(held) + " kg; release it first");
   world::Tick tick = 0;
-  if (grpc::Status s =
-          submit_locked(*w, world::LoadCommand{req.character_id(), hand, req.mass()}, tick);
-      !s.ok())
-    return s;
+  const world::LoadCommand cmd{req.character_id(), hand, req.mass()};
+  if (grpc::Status s = submit_locked(*w, cmd, tick); !s.ok()) return s;
+  if (st.recorder) st.recorder->load(w->world->id(), tick, cmd);
   held = req.mass();
   resp.set_tick(tick);
   return grpc::Status::OK;
@@ -102,9 +103,9 @@ grpc::Status release_load(ServerState& st, const Session& session,
   if (held <= 0.0)
     return failed_precondition("hand: " + v1::Hand_Name(req.hand()) + " holds no load");
   world::Tick tick = 0;
-  if (grpc::Status s = submit_locked(*w, world::LoadCommand{req.character_id(), hand, 0.0}, tick);
-      !s.ok())
-    return s;
+  const world::LoadCommand cmd{req.character_id(), hand, 0.0};
+  if (grpc::Status s = submit_locked(*w, cmd, tick); !s.ok()) return s;
+  if (st.recorder) st.recorder->load(w->world->id(), tick, cmd);
   resp.set_tick(tick);
   resp.set_mass(held);
   held = 0.0;

@@ -28,6 +28,9 @@ grpc::Status list_actions(ServerState&, const Session&, const v1::ListActionsReq
                           v1::ListActionsResponse&);
 grpc::Status upload_clip(ServerState&, const Session&, const v1::UploadClipRequest&,
                          v1::UploadClipResponse&);
+/// UploadClip's import of a checked request (also the replay's): the clip named and sourced as
+/// an upload; INVALID_ARGUMENT naming the line and the reason when it does not import.
+grpc::Status import_upload(const v1::UploadClipRequest& req, std::shared_ptr<const Clip>& clip);
 grpc::Status request_action(ServerState&, const Session&, const v1::RequestActionRequest&,
                             v1::RequestActionResponse&);
 

@@ -25,6 +25,8 @@ struct ServerOptions {
 
   std::string auth_secret;                // empty: no secret needed to open a session
   std::string tls_cert_pem, tls_key_pem;  // both empty: plaintext
+
+  std::string record_path;  // --record FILE: the command log (command_recorder.hpp); empty: none
 };
 
 }  // namespace kinedyn::net

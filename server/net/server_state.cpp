@@ -16,6 +16,11 @@ ServerState::~ServerState() { loop.stop(); }
 
 void ServerState::start() { loop.start(); }
 
+void ServerState::open_recorder() {
+  if (!options_.record_path.empty() && !recorder)
+    recorder = std::make_unique<CommandRecorder>(options_, pool.size());
+}
+
 int ServerState::shut_down(const grpc::Status& status) {
   shutting_down_ = true;
   loop.stop();  // returns after the tick in progress
@@ -23,6 +28,11 @@ int ServerState::shut_down(const grpc::Status& status) {
   {
     std::lock_guard<std::mutex> lock(mutex);
     for (auto& [id, w] : worlds) hubs.push_back(w.hub);
+    // The loop has stopped: every world's last frame is final.
+    if (recorder) {
+      for (auto& [id, w] : worlds) recorder->world_end(id, w.world->frame_tick(), false);
+      recorder->finish();
+    }
   }
   int ended = 0;
   for (auto& h : hubs) ended += h->end_all(status);

@@ -19,6 +19,7 @@
 #include "core/world/character_synth.hpp"
 #include "core/world/model_library.hpp"
 #include "core/world/tick_loop.hpp"
+#include "net/command_recorder.hpp"
 #include "net/rate_limiter.hpp"
 #include "net/server_options.hpp"
 #include "net/world_hub.hpp"
@@ -92,6 +93,11 @@ class ServerState {
   world::TickLoop loop;
   std::shared_ptr<FrameBufferPool> buffers = std::make_shared<FrameBufferPool>();
   std::shared_ptr<FrameSender> sender = std::make_shared<FrameSender>();
+  // --record: set by open_recorder() before the server starts, null when not recording.
+  std::unique_ptr<CommandRecorder> recorder;
+
+  /// Opens the --record log, if asked for (Error when it cannot be created).
+  void open_recorder();
 
  private:
   const ServerOptions options_;

@@ -74,6 +74,7 @@ grpc::Status create_world(ServerState& st, const Session& session,
     e.hub = hub;
     e.owner = session.id;
     fill_info(e, session, resp.mutable_world());
+    if (st.recorder) st.recorder->world_created(*w);
   }
   st.loop.add(w, hub);
   log(LogLevel::Info, "world_created",
@@ -117,6 +118,7 @@ grpc::Status close_world(ServerState& st, const Session& session, const v1::Clos
     st.worlds.erase(req.world_id());
   }
   st.loop.remove(req.world_id());  // after this no tick of the world runs
+  if (st.recorder) st.recorder->world_end(req.world_id(), removed.world->frame_tick(), true);
   const int ended = removed.hub->end_all(grpc::Status::OK);
   resp.set_characters_despawned(characters);
   resp.set_subscribers_ended(ended);

@@ -20,6 +20,7 @@ COMMAND_MODULES = [
     "kinedyn.cli_loadtest",
     "kinedyn.cli_actions",
     "kinedyn.cli_view",
+    "kinedyn.cli_replay",
 ]
 
 
