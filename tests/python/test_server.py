@@ -1,8 +1,9 @@
 """The animation server end to end: the real `kinedyn-server` binary on an ephemeral loopback
 port, driven through the generated kinedyn.v1 stubs (issue 7's tests).
 
-Every RPC, ownership, each error case, limits, a subscriber that stops reading, a client killed
-mid-stream, SIGTERM during streaming, health, reflection, TLS and the shared secret.
+Every RPC, ownership, each error case, limits, a client killed mid-stream, SIGTERM during
+streaming, health, reflection, TLS and the shared secret.  A subscriber that stops reading, and
+the other faults on the network, are in test_faults.py.
 """
 
 import math
@@ -665,7 +666,10 @@ def test_get_stats_reports_ticks_and_traffic(client):
     st = client.stats(w)
     ws = st.worlds[0]
     assert ws.tick >= 10 and ws.tick_time.ticks >= 10 and ws.tick_time.window >= 10
-    assert 0 < ws.tick_time.p50_ms <= ws.tick_time.p99_ms <= ws.tick_time.max_ms < 33.0
+    # Ordered and real; over 10 ticks p99 is the maximum, which one preempted tick decides on a
+    # loaded machine: the p50 is what says the tick fits its period.
+    assert 0 < ws.tick_time.p50_ms <= ws.tick_time.p99_ms <= ws.tick_time.max_ms
+    assert ws.tick_time.p50_ms < 1000.0 / TICK_HZ
     assert ws.frames_sent >= 10 and ws.bytes_sent > 10 * 78 and ws.commands_applied == 1
     assert ws.characters == 1 and ws.garments == 0
     total = client.stats()
@@ -1101,36 +1105,7 @@ def test_request_rate_is_limited_per_session(data_dir):
 # ---- slow, killed and interrupted clients --------------------------------------------------
 
 
-def test_a_subscriber_that_stops_reading_loses_frames_not_the_tick(server):
-    c = Client(server, "slow")
-    w = c.world(max_characters=100)
-    for i in range(100):  # a grid 1.2 m apart: standing, not colliding
-        c.spawn(w, -20.0 + 1.2 * (i % 25), 1.2 * (i // 25))
-    # Full floats: 100 × 292 bytes per frame, so flow control fills within a few frames.
-    opts = [("grpc.http2.bdp_probe", 0)]
-    with grpc.insecure_channel(server.address, options=opts) as ch:
-        stub = animation_pb2_grpc.AnimationStub(ch)
-        sub = frames_pb2.Subscription(pose_encoding=common_pb2.POSE_ENCODING_FULL)
-        frames = stub.StreamFrames(
-            frames_pb2.StreamFramesRequest(world_id=w, subscription=sub), metadata=c.md
-        )
-        first = next(frames)
-        t0 = c.stats(w).worlds[0].tick
-        time.sleep(3.0)  # not reading
-        t1 = c.stats(w).worlds[0].tick
-        assert t1 - t0 >= 80, (t0, t1)  # ~90 ticks in 3 s: the world kept its rate
-        got = [next(frames) for _ in range(20)]
-        dropped = [f for f in got if f.frames_dropped > 0]
-        assert dropped, [f.tick for f in got]
-        d = dropped[0]
-        # What it lost is exactly the gap in ticks before the frame that reports it.
-        before = ([first] + got)[([first] + got).index(d) - 1]
-        assert d.tick - before.tick - 1 == d.frames_dropped
-        assert got[-1].frames_dropped_total >= d.frames_dropped
-        stats = c.stats(w).worlds[0]
-        assert stats.frames_dropped >= d.frames_dropped
-        frames.cancel()
-    c.call("CloseWorld", worlds_pb2.CloseWorldRequest(world_id=w))
+# A subscriber that stops reading: tests/python/test_faults.py (issue 10, faults on the network).
 
 
 CHILD = """

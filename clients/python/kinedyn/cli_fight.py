@@ -48,18 +48,28 @@ def cmd_fight(args):
         print(f"fight '{script.name}': {len(script.characters)} characters, {len(script.timeline)} steps, "
               f"{script.duration:g} s on {address}", flush=True)  # fmt: skip
         result = fight.run_fight(script, address, args.out, gif=not args.no_gif,
-                                 echo=lambda s: print(s, flush=True))  # fmt: skip
+                                 echo=lambda s: print(s, flush=True),
+                                 reconnect_seconds=args.reconnect_seconds)  # fmt: skip
+    except fight.FightStopped as stopped:
+        # The server went away: what arrived is written; a distinct status for scripts and CI.
+        print(f"kinedyn fight: {stopped}", file=sys.stderr, flush=True)
+        _print_written(stopped.result)
+        return 3
     except KinedynError as exc:
         raise CliError(str(exc)) from None
     finally:
         if server:
             server.stop()
     print(f"{result.frames} frames, {len(result.events)} events, {len(result.rejected)} rejected")
+    _print_written(result)
+    return 0
+
+
+def _print_written(result):
     for name in ("events.jsonl", "frames.kdframes", "fight.gif"):
         if (result.out / name).exists():
             print(f"wrote {result.out / name}")
     sys.stdout.flush()
-    return 0
 
 
 def register(sub):
@@ -71,4 +81,9 @@ def register(sub):
     p.add_argument("--spawn-server", action="store_true", help="start a local server for the run")
     p.add_argument("--out", required=True, help="directory for events.jsonl, frames.kdframes, fight.gif")
     p.add_argument("--no-gif", action="store_true", help="skip drawing fight.gif")
+    p.add_argument(
+        "--reconnect-seconds", type=float, default=10.0,
+        help="how long to try reconnecting when the server goes away (default 10; 0: stop at once); "
+        "a server that restarted has lost the fight's world: the fight stops (exit status 3)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_fight)

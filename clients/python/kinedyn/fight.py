@@ -24,6 +24,12 @@ Frames are recorded as they arrive (DIR/frames.kdframes), events printed and wri
 DIR/events.jsonl (server events, and the client's own requests and their answers), and
 DIR/fight.gif drawn from the recording.  A rejected action is reported with the server's reason
 and the script goes on.
+
+A lost server stops the fight: the client reconnects for up to `reconnect_seconds` (a broken
+connection to a server that stayed up resumes the fight, frames in the gap missing), but a
+server that restarted has lost the fight's world, and one that does not come back is gone.
+Then a SERVER_LOST record is written, the recording and the GIF of what arrived are closed and
+drawn, and FightStopped is raised (`kinedyn fight` exits with status 3).
 """
 
 from __future__ import annotations
@@ -37,13 +43,39 @@ import time
 
 import grpc
 
-from kinedyn.client import KinedynError, connect
+from kinedyn.client import (
+    Backoff,
+    KinedynError,
+    ServerLostError,
+    SessionResetError,
+    WorldGoneError,
+    connect,
+)
 from kinedyn.client.frames import TopologyCache, decode_frame
 from kinedyn.client.recording import RecordingWriter
 
 
 class ScriptError(ValueError):
     """A script that does not say what the runner needs; the message names the field."""
+
+
+class FightStopped(Exception):
+    """The server was lost mid-fight.  `error` is why (a KinedynError), `result` what was
+    written (a FightResult over the frames that arrived), `tick` the last tick received."""
+
+    def __init__(self, error, result, tick: int):
+        self.error, self.result, self.tick = error, result, tick
+        super().__init__(
+            f"server lost at tick {tick}: {error}; stopped after {result.frames} frames and "
+            f"{len(result.events)} events"
+        )
+
+
+def server_lost(exc: KinedynError) -> bool:
+    """Whether a failed call means the fight's server (or its world) is gone."""
+    return isinstance(exc, (ServerLostError, SessionResetError, WorldGoneError)) or (
+        exc.code == grpc.StatusCode.UNAVAILABLE
+    )
 
 
 @dataclasses.dataclass
@@ -227,6 +259,11 @@ class _Recorder(threading.Thread):
                 self.done = True
                 self.tick_seen.notify_all()
 
+    def raise_if_failed(self):
+        """The stream's error, once the recorder has stopped on one."""
+        if self.done and self.error:
+            raise self.error
+
     def wait_for_tick(self, tick: int, timeout: float = 30.0) -> bool:
         deadline = time.monotonic() + timeout
         with self.tick_seen:
@@ -247,9 +284,12 @@ class FightResult:
     gif: pathlib.Path | None
 
 
-def run_fight(script: Script, address: str, out, secret=None, gif=True, echo=print) -> FightResult:
+def run_fight(
+    script: Script, address: str, out, secret=None, gif=True, echo=print, reconnect_seconds: float = 10.0
+) -> FightResult:
     """Runs `script` on the server at `address`, writing DIR/events.jsonl, DIR/frames.kdframes
-    and DIR/fight.gif."""
+    and DIR/fight.gif.  Raises FightStopped (after writing what it had) when the server is lost
+    for longer than `reconnect_seconds` (0: at once) or restarts."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     records = []
@@ -272,55 +312,79 @@ def run_fight(script: Script, address: str, out, secret=None, gif=True, echo=pri
                 rec["name"] = who
             log(rec, f"[t {frame.time:6.2f}] {who or e.character_id}: {e}")
 
-    client = connect(address, secret=secret, name=f"fight-{script.name}"[:64].replace(" ", "_"))
+    policy = Backoff(max_elapsed=reconnect_seconds) if reconnect_seconds > 0 else None
+    client = connect(
+        address, secret=secret, name=f"fight-{script.name}"[:64].replace(" ", "_"), reconnect=policy
+    )
     rejected = []
+    stream = recorder = writer = lost = None
     try:
-        world = client.create_world(
-            script.name[:64].replace(" ", "_") or "fight", half_extent=script.half_extent
-        )
-        stream = client.frames(world.world_id, encoding="FULL", cloth="TESSELLATED")
-        writer = RecordingWriter(out / "frames.kdframes")
-        recorder = _Recorder(stream, writer, on_events)
-        recorder.start()
-        ids = {}
-        start = 0
-        for spec in script.characters:
-            try:
-                s = client.spawn(world.world_id, spec.position, spec.heading, spec.model, spec.garment)
-            except KinedynError as exc:
-                if not spec.garment or exc.code != grpc.StatusCode.UNIMPLEMENTED:
-                    raise
-                log({"source": "client", "kind": "GARMENT_UNAVAILABLE", "name": spec.name, "garment": spec.garment,
-                     "status": exc.code.name, "detail": exc.message},
-                    f"{spec.name}: garment '{spec.garment}' not available ({exc.code.name}: {exc.message}); "
-                    "spawning without")  # fmt: skip
-                s = client.spawn(world.world_id, spec.position, spec.heading, spec.model, "")
-            ids[spec.name] = s.character_id
-            names[s.character_id] = spec.name
-            start = max(start, s.spawn_tick)
-        hz = client.tick_hz
-        if not recorder.wait_for_tick(start):
-            raise KinedynError(
-                grpc.StatusCode.DEADLINE_EXCEEDED, f"no frame for tick {start}", "StreamFrames"
+        try:
+            world = client.create_world(
+                script.name[:64].replace(" ", "_") or "fight", half_extent=script.half_extent
             )
-        for step in script.timeline:
-            recorder.wait_for_tick(start + int(round(step.at * hz)) - 1)
-            _run_step(client, step, ids[step.character], log, rejected, recorder.tick, hz)
-        recorder.wait_for_tick(start + int(round(script.duration * hz)))
-        stream.cancel()
-        recorder.join(timeout=10)
-        writer.close()
-        if recorder.error:
-            raise recorder.error
-        client.close_world(world.world_id)
+            stream = client.frames(world.world_id, encoding="FULL", cloth="TESSELLATED")
+            writer = RecordingWriter(out / "frames.kdframes")
+            recorder = _Recorder(stream, writer, on_events)
+            recorder.start()
+            ids = {}
+            start = 0
+            for spec in script.characters:
+                try:
+                    s = client.spawn(world.world_id, spec.position, spec.heading, spec.model, spec.garment)
+                except KinedynError as exc:
+                    if not spec.garment or exc.code != grpc.StatusCode.UNIMPLEMENTED:
+                        raise
+                    log({"source": "client", "kind": "GARMENT_UNAVAILABLE", "name": spec.name, "garment": spec.garment,
+                         "status": exc.code.name, "detail": exc.message},
+                        f"{spec.name}: garment '{spec.garment}' not available ({exc.code.name}: {exc.message}); "
+                        "spawning without")  # fmt: skip
+                    s = client.spawn(world.world_id, spec.position, spec.heading, spec.model, "")
+                ids[spec.name] = s.character_id
+                names[s.character_id] = spec.name
+                start = max(start, s.spawn_tick)
+            hz = client.tick_hz
+            if not recorder.wait_for_tick(start):
+                recorder.raise_if_failed()
+                raise KinedynError(
+                    grpc.StatusCode.DEADLINE_EXCEEDED, f"no frame for tick {start}", "StreamFrames"
+                )
+            for step in script.timeline:
+                recorder.wait_for_tick(start + int(round(step.at * hz)) - 1)
+                recorder.raise_if_failed()
+                _run_step(client, step, ids[step.character], log, rejected, recorder.tick, hz)
+            recorder.wait_for_tick(start + int(round(script.duration * hz)))
+            recorder.raise_if_failed()
+        except KinedynError as exc:
+            if not server_lost(exc):
+                raise
+            lost = exc
+            tick = recorder.tick if recorder else 0
+            log({"source": "client", "kind": "SERVER_LOST", "tick": tick, "status": exc.code.name,
+                 "detail": exc.message, "frames": recorder.frames if recorder else 0},
+                f"server lost at tick {tick}: {exc.code.name}: {exc.message}; stopping")  # fmt: skip
+        if stream:
+            stream.cancel()
+        if recorder:
+            recorder.join(timeout=10)
+        if writer:
+            writer.close()
+        if lost is None:
+            if recorder.error:
+                raise recorder.error
+            client.close_world(world.world_id)
     finally:
         client.close()
         events_file.close()
+    frames = recorder.frames if recorder else 0
     gif_path = None
-    if gif:
+    if gif and frames > 0:
         gif_path = out / "fight.gif"
         write_gif(out / "frames.kdframes", gif_path, script.camera)
-    return FightResult(out, recorder.frames, records, rejected, gif_path)
+    result = FightResult(out, frames, records, rejected, gif_path)
+    if lost is not None:
+        raise FightStopped(lost, result, recorder.tick if recorder else 0)
+    return result
 
 
 def _run_step(client, step: Step, cid: int, log, rejected, tick: int, hz: float):
@@ -364,6 +428,8 @@ def _run_step(client, step: Step, cid: int, log, rejected, tick: int, hz: float)
             log({**base, "kind": "RELEASE_SENT", "hand": a["hand"].lower(), "mass": mass, "tick": t},
                 f"{when}: releases the {a['hand'].lower()} hand ({mass} kg)")  # fmt: skip
     except KinedynError as exc:
+        if server_lost(exc):
+            raise  # the fight stops (run_fight)
         # A refused command (bad segment, a hand already holding a load...): reported, the script goes on.
         log({**base, "kind": "COMMAND_FAILED", "step": step.kind, "status": exc.code.name, "detail": exc.message},
             f"{when}: {step.kind} failed: {exc.code.name}: {exc.message}")  # fmt: skip

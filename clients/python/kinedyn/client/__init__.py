@@ -19,14 +19,16 @@ from kinedyn.client.connection import (
     WorldInfo,
     connect,
 )
-from kinedyn.client.errors import KinedynError
+from kinedyn.client.errors import KinedynError, ServerLostError, SessionResetError, WorldGoneError
 from kinedyn.client.frames import Diagnostics, Event, Frame, FrameStream, Garment, decode_frame
 from kinedyn.client.play import PlaySession
 from kinedyn.client.poses import Poses, decode_pose_block, dequantize_quaternions
+from kinedyn.client.reconnect import Backoff, Reconnected
 
 __all__ = [
     "ActionDecision",
     "ActionInfo",
+    "Backoff",
     "Client",
     "Diagnostics",
     "Event",
@@ -36,8 +38,12 @@ __all__ = [
     "KinedynError",
     "PlaySession",
     "Poses",
+    "Reconnected",
+    "ServerLostError",
+    "SessionResetError",
     "Spawned",
     "UploadedClip",
+    "WorldGoneError",
     "WorldInfo",
     "connect",
     "decode_frame",

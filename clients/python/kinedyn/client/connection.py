@@ -9,6 +9,10 @@
             ...
 
 Every call adds the session's bearer token; failures raise KinedynError (status + message).
+
+When the server goes away (UNAVAILABLE) a client from connect() reconnects with bounded,
+jittered exponential backoff (connect(reconnect=Backoff(...)); None turns it off) and frame
+streams resubscribe; what survives a server restart and what does not is in reconnect.py.
 """
 
 from __future__ import annotations
@@ -16,6 +20,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import pathlib
+import random
+import threading
+import time
 from collections.abc import Iterable, Sequence
 
 import grpc
@@ -30,8 +37,9 @@ from kinedyn._proto.v1 import (
     stats_pb2,
     worlds_pb2,
 )
-from kinedyn.client.errors import KinedynError
+from kinedyn.client.errors import KinedynError, ServerLostError, SessionResetError
 from kinedyn.client.frames import FrameStream
+from kinedyn.client.reconnect import Backoff, Reconnected, log
 
 Vec = Sequence[float]
 
@@ -39,6 +47,33 @@ _CHANNEL_OPTIONS = [
     ("grpc.max_receive_message_length", 64 << 20),
     ("grpc.max_send_message_length", 64 << 20),
 ]
+
+# connect()'s reconnect policy: try for 30 s, waits from 0.1 s doubling to 5 s, ±20 %.
+DEFAULT_RECONNECT = Backoff()
+
+# Calls that change nothing: sent again after a reconnect.  Others are not (the server may or
+# may not have applied them before it went away) and fail with what the reconnect found.
+_READ_ONLY = frozenset({"ListWorlds", "ListActions", "GetStats"})
+# Reconnect attempts that fail with these are tried again; anything else ends the reconnect.
+_RETRIABLE = frozenset(
+    {grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.DEADLINE_EXCEEDED, grpc.StatusCode.RESOURCE_EXHAUSTED}
+)
+
+
+class ReconnectAborted(Exception):
+    """A reconnect given up because its caller went away (a cancelled stream, a closed client)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class _Link:
+    """The channel, session and stubs in use, swapped as one by a reconnect."""
+
+    channel: grpc.Channel
+    session: object  # Session
+    stub: animation_pb2_grpc.AnimationStub
+    metadata: tuple
+    raw_frames: object
+    generation: int  # 0, then +1 at every reconnect
 
 
 def _enum(enum_type, prefix: str, value, field: str) -> int:
@@ -147,28 +182,186 @@ class UploadedClip:
 class Client:
     """A session on a server.  Use connect(); close() (or `with`) closes the session."""
 
-    def __init__(self, channel: grpc.Channel, session: Session, address: str):
-        self.channel = channel
-        self.session = session
+    def __init__(
+        self,
+        channel: grpc.Channel,
+        session: Session,
+        address: str,
+        reconnect: Backoff | None = None,
+        open_channel=None,
+        name: str = "kinedyn-python",
+        secret: str | None = None,
+    ):
+        """`reconnect`: the backoff policy when the server goes away (None: no reconnect);
+        `open_channel()`: a new channel to `address` (each reconnect attempt opens one)."""
         self.address = address
-        self.stub = animation_pb2_grpc.AnimationStub(channel)
-        self.metadata = (("authorization", f"Bearer {session.token}"),)
-        self._raw_frames = channel.unary_stream(
+        self.reconnect_policy = reconnect
+        self._open_channel = open_channel or (lambda: grpc.insecure_channel(address, _CHANNEL_OPTIONS))
+        self._name, self._secret = name, secret
+        self._closed = False
+        self._closing = threading.Event()
+        self._reconnect_lock = threading.Lock()
+        self._retired = []  # channels replaced by a reconnect (closed with the client)
+        self._world_names = {}  # world id → name, to recognise a world after a restart
+        self.last_reconnect: Reconnected | None = None
+        self.reconnects = 0
+        self._bind(channel, session, 0)
+
+    def _bind(self, channel: grpc.Channel, session: Session, generation: int) -> None:
+        stub = animation_pb2_grpc.AnimationStub(channel)
+        raw_frames = channel.unary_stream(
             "/kinedyn.v1.Animation/StreamFrames",
             request_serializer=frames_pb2.StreamFramesRequest.SerializeToString,
             response_deserializer=None,  # raw bytes: decoded (and sized) by FrameStream
         )
-        self._closed = False
+        metadata = (("authorization", f"Bearer {session.token}"),)
+        self._link = _Link(channel, session, stub, metadata, raw_frames, generation)
+
+    # The link's parts, as they are now.
+    channel = property(lambda self: self._link.channel)
+    session = property(lambda self: self._link.session)
+    stub = property(lambda self: self._link.stub)
+    metadata = property(lambda self: self._link.metadata)
+    generation = property(lambda self: self._link.generation)
 
     # ---- plumbing --------------------------------------------------------------------
-    def call(self, rpc: str, request, timeout: float | None = 30.0):
-        """Any unary RPC by name, with the token; raises KinedynError."""
+    def call(self, rpc: str, request, timeout: float | None = 30.0, reconnect: bool = True):
+        """Any unary RPC by name, with the token; raises KinedynError.  When the server is
+        unavailable the client reconnects (if it may), sends a read-only call again, and fails
+        any other call with what the reconnect found (SessionResetError after a restart)."""
         if self._closed:
             raise KinedynError(grpc.StatusCode.CANCELLED, "the client is closed", rpc)
+        link = self._link
         try:
-            return getattr(self.stub, rpc)(request, metadata=self.metadata, timeout=timeout)
+            return getattr(link.stub, rpc)(request, metadata=link.metadata, timeout=timeout)
         except grpc.RpcError as err:
-            raise KinedynError.from_rpc_error(err, rpc) from None
+            error = KinedynError.from_rpc_error(err, rpc)
+        if not (reconnect and self.may_reconnect(error)):
+            raise error
+        try:
+            back = self.recover(link.generation, error)
+        except ReconnectAborted:
+            raise KinedynError(grpc.StatusCode.CANCELLED, "the client is closed", rpc) from None
+        if rpc in _READ_ONLY:
+            return self.call(rpc, request, timeout, reconnect=False)
+        if back.session_kept:
+            raise KinedynError(
+                grpc.StatusCode.UNAVAILABLE,
+                f"{error.message}; {back}; {rpc} was not sent again (it may or may not have been applied)",
+                rpc,
+            )
+        raise SessionResetError(
+            grpc.StatusCode.UNAVAILABLE,
+            f"{error.message}; {back}; {rpc} was not retried: worlds and characters do not survive a "
+            "server restart",
+            rpc,
+        )
+
+    def may_reconnect(self, error: KinedynError) -> bool:
+        """Whether `error` is the server going away and this client reconnects."""
+        return (
+            self.reconnect_policy is not None
+            and not self._closed
+            and error.code == grpc.StatusCode.UNAVAILABLE
+            and not isinstance(error, ServerLostError)
+        )
+
+    def recover(self, generation: int, error: KinedynError, abort=None) -> Reconnected:
+        """Reconnects after `error` hit a call made on link `generation`; returns what it found.
+        If another thread reconnected since, returns its result at once.  Raises
+        ServerLostError when the backoff budget runs out, ReconnectAborted when `abort()` or
+        close() stops it."""
+
+        def aborted() -> bool:
+            return self._closing.is_set() or bool(abort and abort())
+
+        while not self._reconnect_lock.acquire(timeout=0.05):
+            if aborted():
+                raise ReconnectAborted()
+        try:
+            if self._link.generation != generation and self.last_reconnect is not None:
+                return self.last_reconnect
+            back = self._reconnect(error, aborted)
+            self.last_reconnect = back
+            self.reconnects += 1
+            return back
+        finally:
+            self._reconnect_lock.release()
+
+    def _reconnect(self, error: KinedynError, aborted) -> Reconnected:
+        policy = self.reconnect_policy
+        rng = random.Random()
+        start = time.monotonic()
+        old = self._link
+        log.warning(
+            "lost %s (%s: %s); reconnecting session %d (backoff %g s x%g up to %g s, jitter %g, give up after %s)",
+            self.address, error.code.name, error.message, old.session.session_id, policy.initial,
+            policy.multiplier, policy.max_delay, policy.jitter,
+            f"{policy.max_elapsed:g} s" if policy.max_elapsed is not None else f"{policy.max_attempts} attempts",
+        )  # fmt: skip
+        attempt = 0
+        while True:
+            if aborted():
+                raise ReconnectAborted()
+            attempt += 1
+            try:
+                kept, channel, session = self._attempt(policy, old)
+            except KinedynError as exc:
+                if exc.code not in _RETRIABLE:
+                    log.error("reconnect to %s stopped: %s", self.address, exc)
+                    raise
+                last = exc
+            else:
+                self._retired.append(old.channel)
+                self._bind(channel, session, old.generation + 1)
+                back = Reconnected(kept, old.session.session_id, session.session_id, attempt,
+                                   time.monotonic() - start)  # fmt: skip
+                log.info("reconnected to %s: %s", self.address, back)
+                return back
+            elapsed = time.monotonic() - start
+            delay = policy.delay(attempt - 1, rng)
+            if policy.max_elapsed is not None:
+                delay = min(delay, policy.max_elapsed - elapsed)
+            if (policy.max_attempts is not None and attempt >= policy.max_attempts) or delay <= 0:
+                msg = (
+                    f"{self.address}: server lost: {attempt} reconnect attempt{'s' if attempt != 1 else ''} "
+                    f"over {elapsed:.1f} s failed (last: {last.code.name}: {last.message})"
+                )
+                log.error("%s", msg)
+                raise ServerLostError(grpc.StatusCode.UNAVAILABLE, msg, error.rpc)
+            log.warning(
+                "reconnect attempt %d to %s failed (%s: %s); next in %.2f s",
+                attempt, self.address, last.code.name, last.message, delay,
+            )  # fmt: skip
+            end = time.monotonic() + delay
+            while (left := end - time.monotonic()) > 0:
+                if aborted():
+                    raise ReconnectAborted()
+                time.sleep(min(left, 0.05))
+
+    def _attempt(self, policy: Backoff, old: _Link):
+        """One try on a fresh channel: the old token still known (session kept), or a new
+        session.  Returns (kept, channel, session); raises KinedynError."""
+        channel = self._open_channel()
+        try:
+            stub = animation_pb2_grpc.AnimationStub(channel)
+            try:
+                stub.ListWorlds(
+                    worlds_pb2.ListWorldsRequest(), metadata=old.metadata, timeout=policy.attempt_timeout
+                )
+                return True, channel, old.session
+            except grpc.RpcError as err:
+                if err.code() != grpc.StatusCode.UNAUTHENTICATED:
+                    raise KinedynError.from_rpc_error(err, "ListWorlds") from None
+            return False, channel, _open_session(stub, self._name, self._secret, policy.attempt_timeout)
+        except BaseException:
+            channel.close()
+            raise
+
+    def _open_frames(self, request, timeout):
+        """A StreamFrames call on the current link, and the link's generation."""
+        link = self._link
+        return link.raw_frames(request, metadata=link.metadata, timeout=timeout), link.generation
 
     @property
     def tick_hz(self) -> float:
@@ -179,12 +372,16 @@ class Client:
         self, name: str = "world", max_characters: int = 0, half_extent: float = 0.0
     ) -> WorldInfo:
         req = worlds_pb2.CreateWorldRequest(name=name, max_characters=max_characters, half_extent=half_extent)
-        return WorldInfo.from_proto(self.call("CreateWorld", req).world)
+        info = WorldInfo.from_proto(self.call("CreateWorld", req).world)
+        self._world_names[info.world_id] = info.name
+        return info
 
     def list_worlds(self) -> list[WorldInfo]:
-        return [
+        worlds = [
             WorldInfo.from_proto(w) for w in self.call("ListWorlds", worlds_pb2.ListWorldsRequest()).worlds
         ]
+        self._world_names.update((w.world_id, w.name) for w in worlds)
+        return worlds
 
     def close_world(self, world_id: int):
         return self.call("CloseWorld", worlds_pb2.CloseWorldRequest(world_id=world_id))
@@ -299,7 +496,9 @@ class Client:
         decode_poses: bool = True,
         timeout: float | None = None,
     ) -> FrameStream:
-        """The world's frames, one per tick, as an iterator (FrameStream)."""
+        """The world's frames, one per tick, as an iterator (FrameStream).  With reconnect on,
+        the stream resubscribes after the server comes back if its world is still there (same
+        id and name) and raises WorldGoneError if not."""
         sub = frames_pb2.Subscription(
             character_ids=list(characters),
             pose_encoding=pose_encoding(encoding),
@@ -307,8 +506,15 @@ class Client:
             diagnostics=diagnostics,
         )
         req = frames_pb2.StreamFramesRequest(world_id=world_id, subscription=sub)
-        call = self._raw_frames(req, metadata=self.metadata, timeout=timeout)
-        return FrameStream(call, decode_poses=decode_poses)
+        if self.reconnect_policy is None:
+            return FrameStream(self._open_frames(req, timeout)[0], decode_poses=decode_poses)
+        if world_id not in self._world_names:
+            try:  # its name, to tell it from another world given the same id after a restart
+                self.list_worlds()
+            except KinedynError:
+                pass  # the stream itself will say what is wrong
+        return FrameStream(None, decode_poses=decode_poses, client=self, request=req, timeout=timeout,
+                           world_name=self._world_names.get(world_id))  # fmt: skip
 
     def play(
         self,
@@ -338,13 +544,15 @@ class Client:
         """Closes the session (its characters and worlds go with it) and the channel."""
         if self._closed:
             return
+        self._closing.set()  # stops a reconnect in progress
         try:
-            self.call("CloseSession", session_pb2.CloseSessionRequest(), timeout=10)
+            self.call("CloseSession", session_pb2.CloseSessionRequest(), timeout=10, reconnect=False)
         except KinedynError:
             pass  # the server may be gone already
         finally:
             self._closed = True
-            self.channel.close()
+            for ch in [*self._retired, self.channel]:
+                ch.close()
 
     def __enter__(self):
         return self
@@ -354,30 +562,42 @@ class Client:
         return False
 
 
+def _open_session(stub, name: str, secret: str | None, timeout: float) -> Session:
+    try:
+        r = stub.OpenSession(
+            session_pb2.OpenSessionRequest(client_name=name, secret=secret or ""), timeout=timeout
+        )
+    except grpc.RpcError as err:
+        raise KinedynError.from_rpc_error(err, "OpenSession") from None
+    if not math.isfinite(r.tick_hz) or r.tick_hz <= 0:
+        raise KinedynError(grpc.StatusCode.INTERNAL, f"server reported tick_hz {r.tick_hz}", "OpenSession")
+    return Session(r.token, r.session_id, r.tick_hz, r.limits)
+
+
 def connect(
     address: str,
     secret: str | None = None,
     name: str = "kinedyn-python",
     root_certificates: bytes | None = None,
     timeout: float = 10.0,
+    reconnect: Backoff | None = DEFAULT_RECONNECT,
 ) -> Client:
     """Opens a session on the server at `address` ("host:port").  `secret`: the server's
-    --auth-secret-file contents; `root_certificates`: PEM to trust for a TLS server."""
-    if root_certificates is not None:
-        channel = grpc.secure_channel(
-            address, grpc.ssl_channel_credentials(root_certificates), _CHANNEL_OPTIONS
-        )
-    else:
-        channel = grpc.insecure_channel(address, _CHANNEL_OPTIONS)
-    stub = animation_pb2_grpc.AnimationStub(channel)
+    --auth-secret-file contents; `root_certificates`: PEM to trust for a TLS server;
+    `reconnect`: the backoff when the server goes away (None: fail instead, see reconnect.py)."""
+
+    def open_channel() -> grpc.Channel:
+        if root_certificates is not None:
+            return grpc.secure_channel(
+                address, grpc.ssl_channel_credentials(root_certificates), _CHANNEL_OPTIONS
+            )
+        return grpc.insecure_channel(address, _CHANNEL_OPTIONS)
+
+    channel = open_channel()
     try:
-        r = stub.OpenSession(
-            session_pb2.OpenSessionRequest(client_name=name, secret=secret or ""), timeout=timeout
-        )
-    except grpc.RpcError as err:
+        session = _open_session(animation_pb2_grpc.AnimationStub(channel), name, secret, timeout)
+    except KinedynError:
         channel.close()
-        raise KinedynError.from_rpc_error(err, "OpenSession") from None
-    if not math.isfinite(r.tick_hz) or r.tick_hz <= 0:
-        channel.close()
-        raise KinedynError(grpc.StatusCode.INTERNAL, f"server reported tick_hz {r.tick_hz}", "OpenSession")
-    return Client(channel, Session(r.token, r.session_id, r.tick_hz, r.limits), address)
+        raise
+    return Client(channel, session, address, reconnect=reconnect, open_channel=open_channel, name=name,
+                  secret=secret)  # fmt: skip

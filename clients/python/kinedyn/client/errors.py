@@ -33,3 +33,19 @@ class KinedynError(Exception):
             if code.value[0] == number:
                 return cls(code, message, rpc)
         return cls(grpc.StatusCode.UNKNOWN, f"status {number}: {message}", rpc)
+
+
+class ServerLostError(KinedynError):
+    """The server went away and did not come back within the client's reconnect budget
+    (code UNAVAILABLE; the message says how long and how often it was tried)."""
+
+
+class SessionResetError(KinedynError):
+    """A call failed because the server restarted under it (code UNAVAILABLE).  The client has
+    reconnected with a new session; the call was not retried, and the old session's worlds and
+    characters are gone."""
+
+
+class WorldGoneError(KinedynError):
+    """A frame stream's world does not exist after a reconnect (code NOT_FOUND): the server
+    restarted and worlds do not survive a restart."""

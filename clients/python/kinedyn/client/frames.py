@@ -10,8 +10,9 @@ import grpc
 import numpy as np
 
 from kinedyn._proto.v1 import frames_pb2
-from kinedyn.client.errors import KinedynError
+from kinedyn.client.errors import KinedynError, WorldGoneError
 from kinedyn.client.poses import Poses, decode_pose_block
+from kinedyn.client.reconnect import log
 
 HANDS = {0: "", 1: "right", 2: "left"}
 
@@ -216,39 +217,83 @@ class FrameStream:
     """An iterator of Frames from StreamFrames; cancel() (or leaving a `with`) ends it.
 
     Iteration ends when the world closes (status OK) or the stream is cancelled; any other
-    end raises KinedynError (e.g. UNAVAILABLE when the server shuts down).
+    end raises KinedynError (e.g. UNAVAILABLE when the server shuts down).  A stream of a client
+    that reconnects (Client.reconnect_policy) survives the server going away instead: after the
+    reconnect it resubscribes to its world if the server still has it (same id and name), and
+    raises WorldGoneError (NOT_FOUND) if not, or ServerLostError if the server did not come
+    back.  Frames resume at the new stream's tick; `resubscribes` counts the restarts.
     """
 
-    def __init__(self, call, decode_poses: bool = True):
-        self._call = call
+    def __init__(self, call, decode_poses: bool = True, client=None, request=None, timeout=None,
+                 world_name: str | None = None):  # fmt: skip
         self._decode_poses = decode_poses
         self._topology = TopologyCache()
         self._cancelled = threading.Event()
+        self._swap = threading.Lock()  # cancel() and a resubscribe's new call
+        self._client, self._request, self._timeout = client, request, timeout
+        self._world_name = world_name
+        self._generation = 0
+        self.resubscribes = 0
+        self.last_reconnect = None  # the client's Reconnected that the last resubscribe followed
+        if call is None:
+            call, self._generation = client._open_frames(request, timeout)
+        self._call = call
 
     def __iter__(self):
         return self
 
     def __next__(self) -> Frame:
-        try:
-            raw = next(self._call)
-        except grpc.RpcError as err:
-            if self._cancelled.is_set() and err.code() == grpc.StatusCode.CANCELLED:
-                raise StopIteration from None
-            raise KinedynError.from_rpc_error(err, "StreamFrames") from None
-        return decode_frame(raw, self._topology, self._decode_poses)
+        return decode_frame(self.next_raw(), self._topology, self._decode_poses)
 
     def next_raw(self) -> bytes:
         """The next frame's serialized bytes, undecoded (for recording and counting)."""
+        while True:
+            try:
+                return next(self._call)
+            except grpc.RpcError as err:
+                if self._cancelled.is_set() and err.code() == grpc.StatusCode.CANCELLED:
+                    raise StopIteration from None
+                error = KinedynError.from_rpc_error(err, "StreamFrames")
+            if self._cancelled.is_set():
+                raise StopIteration
+            if self._client is None or not self._client.may_reconnect(error):
+                raise error
+            self._resubscribe(error)
+
+    def _resubscribe(self, error: KinedynError) -> None:
+        from kinedyn.client.connection import ReconnectAborted
+
+        client, world_id = self._client, self._request.world_id
         try:
-            return next(self._call)
-        except grpc.RpcError as err:
-            if self._cancelled.is_set() and err.code() == grpc.StatusCode.CANCELLED:
-                raise StopIteration from None
-            raise KinedynError.from_rpc_error(err, "StreamFrames") from None
+            back = client.recover(self._generation, error, abort=self._cancelled.is_set)
+            worlds = client.list_worlds()
+        except ReconnectAborted:
+            raise StopIteration from None
+        if self._cancelled.is_set():
+            raise StopIteration
+        now = next((w for w in worlds if w.world_id == world_id), None)
+        named = f" '{self._world_name}'" if self._world_name else ""
+        if now is None or (self._world_name is not None and now.name != self._world_name):
+            if back.session_kept:
+                why = f"world {world_id}{named} no longer exists ({back})"
+            else:
+                why = f"world {world_id}{named} is gone: {back}; worlds do not survive a server restart"
+            raise WorldGoneError(grpc.StatusCode.NOT_FOUND, why, "StreamFrames")
+        call, generation = client._open_frames(self._request, self._timeout)
+        with self._swap:
+            if self._cancelled.is_set():
+                call.cancel()
+                raise StopIteration
+            self._call, self._generation = call, generation
+        self._topology = TopologyCache()
+        self.resubscribes += 1
+        self.last_reconnect = back
+        log.info("StreamFrames: resubscribed to world %d%s (%s)", world_id, named, back)
 
     def cancel(self) -> None:
-        self._cancelled.set()
-        self._call.cancel()
+        with self._swap:
+            self._cancelled.set()
+            self._call.cancel()
 
     def __enter__(self):
         return self
