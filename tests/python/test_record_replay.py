@@ -43,7 +43,7 @@ def live_run(tmp_path_factory):
     log = tmp / "run.kdlog"
     received: list[bytes] = []
     with LocalServer("--record", log, "--threads", "2", "--log-level", "warn") as server:
-        client = connect(server.address, name="recorder")
+        client = connect(server.address, name="recorder", reconnect=None)
         world = client.create_world("recorded", half_extent=20.0)
         stream = client.frames(world.world_id, decode_poses=False, **SUBSCRIPTION)
         done = threading.Event()
