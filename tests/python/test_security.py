@@ -153,7 +153,7 @@ def test_session_tokens_are_128_random_bits(server):
 def test_a_token_is_bound_to_its_session(server):
     a, b = connect(server.address, name="a"), connect(server.address, name="b")
     w = a.create_world("a").world_id
-    stub = a.stub
+    stub = b.stub  # any channel: a token, not a connection, names the session
 
     def list_owned(token):
         r = stub.ListWorlds(worlds_pb2.ListWorldsRequest(), metadata=(("authorization", f"Bearer {token}"),),
@@ -161,7 +161,7 @@ def test_a_token_is_bound_to_its_session(server):
         return {x.world_id: x.owned for x in r.worlds}
 
     assert list_owned(a.session.token)[w] is True
-    assert list_owned(b.session.token)[w] is False  # b's token acts as b, whatever channel carries it
+    assert list_owned(b.session.token)[w] is False
     flipped = a.session.token[:-1] + ("0" if a.session.token[-1] != "0" else "1")
     for bad in (flipped, a.session.token.upper(), a.session.token + " ", str(a.session.session_id)):
         with pytest.raises(grpc.RpcError) as info:
