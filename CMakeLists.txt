@@ -40,10 +40,11 @@ target_link_libraries(kinedyn_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_
 target_compile_options(kinedyn_core PRIVATE ${KINEDYN_WARNINGS})
 target_compile_definitions(kinedyn_core PUBLIC KINEDYN_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # The cloth frame (issue 6's 50 µs skirt goal) is small-vector arithmetic that -O3 inlines
-# and vectorises further than the build type's -O2.
+# and vectorises further than the build type's -O2.  -fno-math-errno: std::sqrt is then the
+# bare instruction, without the errno check and call for negative inputs (same values).
 foreach(f cloth_forces cloth_integrator stretch_constraint cloth_collision normal_control
           edge_length_control pn_triangle cloth_surface)
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp PROPERTIES COMPILE_OPTIONS -O3)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 endforeach()
 
 # ---- tests: one GoogleTest binary per tests/cpp/test_*.cpp ------------------------------

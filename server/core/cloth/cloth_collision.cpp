@@ -58,15 +58,26 @@ void respond(int i, const Vec3& normal, const Vec3& surface_velocity, double fri
   s.contact_velocity[i] = surface_velocity;
 }
 
+/// One pass of (a, c) over the particles marked in ws.vertex_active.  A particle that this
+/// pass neither moves nor finds within a capsule's contact band is unmarked: the next pass
+/// (same capsules, same candidates, the particle where it was) would do nothing to it either,
+/// so skipping it changes no result.  A particle that was moved or touched stays marked.
 int vertex_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& s,
                 ClothWorkspace& ws) {
   int corrections = 0;
   const int n = model.particle_count();
+  const double* inv_mass = model.inv_mass.data();
+  unsigned char* active = ws.vertex_active.data();
+  const int* candidates = ws.candidates.data();
+  const Vec3* box_lo = ws.candidate_lo.data();
+  const Vec3* box_hi = ws.candidate_hi.data();
+  const int count = ws.candidate_count;
   for (int i = 0; i < n; ++i) {
-    if (model.inv_mass[i] == 0.0) continue;
-    for (int k = 0; k < ws.candidate_count; ++k) {
-      if (!in_box(s.x[i], ws.candidate_lo[k], ws.candidate_hi[k])) continue;
-      const int c = ws.candidates[k];
+    if (!active[i] || inv_mass[i] == 0.0) continue;
+    bool touched = false;
+    for (int k = 0; k < count; ++k) {
+      if (!in_box(s.x[i], box_lo[k], box_hi[k])) continue;
+      const int c = candidates[k];
       const BodyCapsule& cap = ws.capsules[c];
       const double reach = cap.radius + st.collision_margin;
       const double t = closest_on_segment(cap.p0, cap.p1, s.x[i]);
@@ -81,9 +92,11 @@ int vertex_pass(const ClothModel& model, const ClothStepSettings& st, ClothState
         s.x[i] = axis_point + normal * reach;  // (c): the nearest surface point
         ++corrections;
       }
+      touched = true;
       respond(i, normal, ws.capsule_v0[c] + (ws.capsule_v1[c] - ws.capsule_v0[c]) * t, st.friction,
               s);
     }
+    active[i] = touched ? 1 : 0;
   }
   return corrections;
 }
@@ -95,9 +108,10 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
     const double w0 = model.inv_mass[tri[0]], w1 = model.inv_mass[tri[1]],
                  w2 = model.inv_mass[tri[2]];
     if (w0 + w1 + w2 == 0.0) continue;
+    const Vec3 &a = s.x[tri[0]], &b = s.x[tri[1]], &e = s.x[tri[2]];
+    // The face's box, recomputed only when a correction below has moved its corners.
+    Vec3 lo = glm::min(a, glm::min(b, e)), hi = glm::max(a, glm::max(b, e));
     for (int k = 0; k < ws.candidate_count; ++k) {
-      const Vec3 &a = s.x[tri[0]], &b = s.x[tri[1]], &e = s.x[tri[2]];
-      const Vec3 lo = glm::min(a, glm::min(b, e)), hi = glm::max(a, glm::max(b, e));
       const Vec3 &clo = ws.candidate_lo[k], &chi = ws.candidate_hi[k];
       if (clo.x > hi.x || chi.x < lo.x || clo.y > hi.y || chi.y < lo.y || clo.z > hi.z ||
           chi.z < lo.z)
@@ -152,7 +166,10 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
         s.x[i] += normal * push;
         respond(i, normal, surface_velocity, st.friction, s);
       }
-      if (push > 0.0) ++corrections;
+      if (push > 0.0) {
+        ++corrections;
+        lo = glm::min(a, glm::min(b, e)), hi = glm::max(a, glm::max(b, e));
+      }
     }
   }
   return corrections;
@@ -235,6 +252,7 @@ void collide_cloth(const ClothModel& model, const ClothStepSettings& st, ClothSt
   // then vertices again, since moving a face can push a corner into another capsule.  A
   // vertex pass that moves nothing proves every particle outside every capsule.
   auto vertex_passes = [&] {
+    std::fill(ws.vertex_active.begin(), ws.vertex_active.end(), 1);
     for (int it = 0; it < st.vertex_iterations; ++it) {
       const int c = vertex_pass(model, st, s, ws);
       report.vertex_corrections += c;

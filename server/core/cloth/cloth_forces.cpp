@@ -1,6 +1,7 @@
 #include "core/cloth/cloth_forces.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/cloth/cloth_workspace.hpp"
@@ -66,72 +67,95 @@ void cloth_accelerations(const ClothModel& model, const ClothStepSettings& setti
                          const ClothState& contacts, ClothWorkspace& ws, std::vector<Vec3>& acc) {
   const ClothMaterial& mat = model.material;
   const int n = model.particle_count();
-  std::vector<Vec3>& force = ws.force;
+  const int face_count = model.face_count();
+  // Raw pointers: stores through them cannot then make the compiler reload the vectors'
+  // data pointers for every element.
+  const Vec3* xp = x.data();
+  const Vec3* vp = v.data();
+  Vec3* force = ws.force.data();
+  Vec3* cross = ws.face_cross.data();
+  double* cross_length = ws.face_cross_length.data();
+  double* inv_length = ws.face_inv_length.data();
+  Vec3* scaled_cross = ws.face_scaled_cross.data();
+  const std::array<int, 3>* faces = model.faces.data();
   for (int i = 0; i < n; ++i) force[i] = Vec3(0.0);
 
   // Face cross products, shared by the air drag and the bending of the faces' edges.
-  for (int f = 0; f < model.face_count(); ++f) {
-    const auto& t = model.faces[f];
-    ws.face_cross[f] = glm::cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]);
-    ws.face_cross_length[f] = glm::length(ws.face_cross[f]);
-    const double inv = 1.0 / ws.face_cross_length[f];  // inf for a degenerate face: unused
-    ws.face_inv_length[f] = inv;
-    ws.face_scaled_cross[f] = ws.face_cross[f] * (inv * inv);
+  for (int f = 0; f < face_count; ++f) {
+    const auto& t = faces[f];
+    const Vec3 x0 = xp[t[0]];
+    const Vec3 c = glm::cross(xp[t[1]] - x0, xp[t[2]] - x0);
+    const double l = glm::length(c);
+    const double inv = 1.0 / l;  // inf for a degenerate face: unused
+    cross[f] = c;
+    cross_length[f] = l;
+    inv_length[f] = inv;
+    scaled_cross[f] = c * (inv * inv);
   }
 
-  for (const ClothEdge& e : model.edges) {
+  const double k_elastic = mat.k_elastic, edge_damping = mat.edge_damping, k_bend = mat.k_bend;
+  const ClothEdge* edges = model.edges.data();
+  const int edge_count = model.edge_count();
+  for (int k = 0; k < edge_count; ++k) {
+    const ClothEdge& e = edges[k];
     const int a = e.v[0], b = e.v[1];
-    const Vec3 d = x[b] - x[a];
+    const Vec3 d = xp[b] - xp[a];
     const double len2 = glm::dot(d, d);
     const double len = std::sqrt(len2);  // glm::length, whose unit vector bending reuses
     const Vec3 u = d * (1.0 / len);
     if (len > 1e-300) {
       // Eq. 4.1 plus damping of the edge's rate of stretch.
       const double f =
-          mat.k_elastic * (len - e.rest_length) + mat.edge_damping * glm::dot(v[b] - v[a], u);
+          k_elastic * (len - e.rest_length) + edge_damping * glm::dot(vp[b] - vp[a], u);
       force[a] += u * f;
       force[b] -= u * f;
     }
-    if (e.face[1] >= 0 && mat.k_bend > 0.0) {
+    if (e.face[1] >= 0 && k_bend > 0.0) {
       // Bridson's n1 = (x1 - x3) × (x1 - x4) is face[0]'s cross product when that face runs
       // from v[0] to v[1], and n2 likewise face[1]'s; negated otherwise.
       const int g = e.face[0], h = e.face[1];
-      add_bending(
-          mat.k_bend, e.rest_bend, e.forward ? 1.0 : -1.0, x[e.opposite[0]], x[e.opposite[1]], x[b],
-          d, len2, len, u, ws.face_cross[g], ws.face_cross_length[g], ws.face_inv_length[g],
-          ws.face_scaled_cross[g], ws.face_cross[h], ws.face_cross_length[h], ws.face_inv_length[h],
-          ws.face_scaled_cross[h], force[e.opposite[0]], force[e.opposite[1]], force[a], force[b]);
+      add_bending(k_bend, e.rest_bend, e.forward ? 1.0 : -1.0, xp[e.opposite[0]], xp[e.opposite[1]],
+                  xp[b], d, len2, len, u, cross[g], cross_length[g], inv_length[g], scaled_cross[g],
+                  cross[h], cross_length[h], inv_length[h], scaled_cross[h], force[e.opposite[0]],
+                  force[e.opposite[1]], force[a], force[b]);
     }
   }
 
   if (mat.air_drag > 0.0) {
-    for (int fi = 0; fi < model.face_count(); ++fi) {
-      const auto& t = model.faces[fi];
+    const Vec3 wind = settings.wind;
+    const double drag = -mat.air_drag;
+    for (int fi = 0; fi < face_count; ++fi) {
+      const auto& t = faces[fi];
       // Drag of the face's normal velocity relative to the air: -c A (v_rel · n) n, shared
       // by its corners.  cross = 2 A n, so A n (n · v) = cross (cross · v) / (2 |cross|).
-      const Vec3& c = ws.face_cross[fi];
-      const double c_len = ws.face_cross_length[fi];
+      const Vec3& c = cross[fi];
+      const double c_len = cross_length[fi];
       if (!(c_len > 1e-300)) continue;
-      const Vec3 v_rel = (v[t[0]] + v[t[1]] + v[t[2]]) * (1.0 / 3.0) - settings.wind;
-      const Vec3 f = c * (-mat.air_drag * glm::dot(c, v_rel) / (2.0 * c_len) / 3.0);
+      const Vec3 v_rel = (vp[t[0]] + vp[t[1]] + vp[t[2]]) * (1.0 / 3.0) - wind;
+      const Vec3 f = c * (drag * glm::dot(c, v_rel) / (2.0 * c_len) / 3.0);
       force[t[0]] += f, force[t[1]] += f, force[t[2]] += f;
     }
   }
 
+  const double* inv_mass = model.inv_mass.data();
+  const unsigned char* in_contact = contacts.in_contact.data();
+  const Vec3* contact_normal = contacts.contact_normal.data();
+  const Vec3 gravity = settings.gravity, wind = settings.wind;
+  const double air_friction = mat.air_friction;
+  Vec3* out = acc.data();
   for (int i = 0; i < n; ++i) {
-    if (model.inv_mass[i] == 0.0) {
-      acc[i] = Vec3(0.0);
+    if (inv_mass[i] == 0.0) {
+      out[i] = Vec3(0.0);
       continue;
     }
-    Vec3 a =
-        force[i] * model.inv_mass[i] + settings.gravity - (v[i] - settings.wind) * mat.air_friction;
-    if (contacts.in_contact[i]) {
+    Vec3 a = force[i] * inv_mass[i] + gravity - (vp[i] - wind) * air_friction;
+    if (in_contact[i]) {
       // 4.4.4: the body's surface moves linearly within a frame (no acceleration), so keeping
       // the relative velocity tangential means removing the acceleration into the surface.
-      const double an = glm::dot(a, contacts.contact_normal[i]);
-      if (an < 0.0) a -= contacts.contact_normal[i] * an;
+      const double an = glm::dot(a, contact_normal[i]);
+      if (an < 0.0) a -= contact_normal[i] * an;
     }
-    acc[i] = a;
+    out[i] = a;
   }
 }
 

@@ -18,6 +18,8 @@ struct ClothWorkspace {
   std::vector<int> candidates;                   // capsules near the cloth (broad phase)
   std::vector<Vec3> candidate_lo, candidate_hi;  // their boxes, grown by the contact reach
   int candidate_count = 0;
+  // Per particle: whether the next vertex pass must look at it (cloth_collision.cpp).
+  std::vector<unsigned char> vertex_active;
 
   // Integrator stages (RK4 uses all of them, Euler only acc).
   std::vector<Vec3> x0, v0, xt, vt, acc, sum_dx, sum_dv;
