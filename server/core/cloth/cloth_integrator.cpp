@@ -25,9 +25,12 @@ void integrate_substep(const ClothModel& model, const ClothStepSettings& st, dou
   place_attached(model, st.frame_dt, s0, s.x, s.v, ws);
   if (st.integrator == ClothIntegrator::Euler) {
     cloth_accelerations(model, st, s.x, s.v, s, ws, ws.acc);
+    Vec3* x = s.x.data();
+    Vec3* v = s.v.data();
+    const Vec3* a = ws.acc.data();
     for (int i = 0; i < n; ++i) {
-      s.v[i] += ws.acc[i] * h;
-      s.x[i] += s.v[i] * h;
+      v[i] += a[i] * h;
+      x[i] += v[i] * h;
     }
   } else {
     // Classical RK4: k1 at (x0, v0); k2, k3 at the midpoint; k4 at the end.

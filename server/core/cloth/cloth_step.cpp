@@ -74,6 +74,8 @@ void step_cloth(const ClothModel& model, const ClothStepSettings& st, const Clot
       throw Error("cloth '" + model.name + "' is pinned to segment " + std::to_string(a.segment) +
                   ", which the body frame does not have");
   ws.reserve_capsules(static_cast<int>(end.capsules.size()));
+  if (ws.stretch.max_stretch != st.max_stretch)
+    build_stretch_limits(model, st.max_stretch, ws.stretch);
 
   ClothStepReport local;
   ClothStepReport& r = report ? *report : local;
@@ -94,7 +96,7 @@ void step_cloth(const ClothModel& model, const ClothStepSettings& st, const Clot
     const double t0 = timed ? thread_seconds() : 0.0;
     integrate_substep(model, st, s0, s1, s, ws);
     r.stretch_corrections +=
-        constrain_elongated_edges(model, st.max_stretch, st.stretch_iterations, s.x, s.v);
+        constrain_elongated_edges(model, ws.stretch, st.stretch_iterations, s.x, s.v);
     const double t1 = timed ? thread_seconds() : 0.0;
     if (timed) r.integration_seconds += t1 - t0;
 

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/cloth/cloth_model.hpp"
+#include "core/cloth/stretch_constraint.hpp"
 
 namespace kinedyn {
 
@@ -20,6 +21,8 @@ struct ClothWorkspace {
   int candidate_count = 0;
   // Per particle: whether the next vertex pass must look at it (cloth_collision.cpp).
   std::vector<unsigned char> vertex_active;
+
+  StretchLimits stretch;  // the Provot constraint's edges, built for the step's max_stretch
 
   // Integrator stages (RK4 uses all of them, Euler only acc).
   std::vector<Vec3> x0, v0, xt, vt, acc, sum_dx, sum_dv;

@@ -36,17 +36,19 @@ void controlled_normals(const ClothModel& model, const std::vector<Vec3>& x,
   // Accumulated face by face (each particle still sums its faces in ascending order, as
   // the particle's face list runs): per corner k of face f, f_i^j from its edges k→k+1 and
   // k+2→k, each edge's force signed for the end it acts on (eq. 4.4).
-  for (int i = 0; i < model.particle_count(); ++i) out[i] = Vec3(0.0);
+  Vec3* sum = out.data();
+  const Vec3* force = edge_force.data();
+  const ClothEdge* edges = model.edges.data();
+  for (int i = 0; i < model.particle_count(); ++i) sum[i] = Vec3(0.0);
   for (int f = 0; f < model.face_count(); ++f) {
     const auto& t = model.faces[f];
     const auto& fe = model.face_edges[f];
-    auto on = [&](int e, int i) {
-      return model.edges[e].v[0] == i ? edge_force[e] : -edge_force[e];
-    };
+    auto on = [&](int e, int i) { return edges[e].v[0] == i ? force[e] : -force[e]; };
+    const Vec3 nf = face_normal[f];
     for (int corner = 0; corner < 3; ++corner) {
       const int i = t[corner];
       const Vec3 fij = on(fe[corner], i) + on(fe[(corner + 2) % 3], i);
-      out[i] += face_normal[f] * (glm::length(fij) + kFloor);
+      sum[i] += nf * (glm::length(fij) + kFloor);
     }
   }
   for (int i = 0; i < model.particle_count(); ++i) {

@@ -5,33 +5,41 @@
 
 namespace kinedyn {
 
-int constrain_elongated_edges(const ClothModel& model, double max_stretch, int iterations,
+void build_stretch_limits(const ClothModel& model, double max_stretch, StretchLimits& out) {
+  out.edges.clear();
+  const double scale = 1.0 + max_stretch;
+  for (const ClothEdge& e : model.edges) {
+    if (model.inv_mass[e.v[0]] + model.inv_mass[e.v[1]] == 0.0) continue;  // both ends pinned
+    const double limit = scale * e.rest_length;
+    out.edges.push_back({e.v[0], e.v[1], limit, limit * limit});
+  }
+  out.max_stretch = max_stretch;
+}
+
+int constrain_elongated_edges(const ClothModel& model, const StretchLimits& limits, int iterations,
                               std::vector<Vec3>& x, std::vector<Vec3>& v) {
   // Raw pointers: the stores into x and v cannot then make the compiler reload the model's
   // arrays for every edge.
-  const ClothEdge* edges = model.edges.data();
-  const int edge_count = model.edge_count();
+  const StretchLimits::Edge* edges = limits.edges.data();
+  const int edge_count = static_cast<int>(limits.edges.size());
   const double* inv_mass = model.inv_mass.data();
   Vec3* xp = x.data();
   Vec3* vp = v.data();
-  const double scale = 1.0 + max_stretch;
   int corrections = 0;
   for (int it = 0; it < iterations; ++it) {
     int this_pass = 0;
     for (int k = 0; k < edge_count; ++k) {
-      const ClothEdge& e = edges[k];
-      const int a = e.v[0], b = e.v[1];
+      const StretchLimits::Edge& e = edges[k];
+      const int a = e.a, b = e.b;
       const Vec3 d = xp[b] - xp[a];
       const double len2 = glm::dot(d, d);
-      const double limit = scale * e.rest_length;
-      if (len2 <= limit * limit) continue;
+      if (len2 <= e.limit2) continue;
       const double wa = inv_mass[a], wb = inv_mass[b];
-      if (wa + wb == 0.0) continue;
       const double len = std::sqrt(len2);
       const Vec3 u = d / len;
       const double w = 1.0 / (wa + wb);
-      xp[a] += u * ((len - limit) * wa * w);
-      xp[b] -= u * ((len - limit) * wb * w);
+      xp[a] += u * ((len - e.limit) * wa * w);
+      xp[b] -= u * ((len - e.limit) * wb * w);
       const double separating = glm::dot(vp[b] - vp[a], u);
       if (separating > 0.0) {
         vp[a] += u * (separating * wa * w);
@@ -45,10 +53,20 @@ int constrain_elongated_edges(const ClothModel& model, double max_stretch, int i
   return corrections;
 }
 
+int constrain_elongated_edges(const ClothModel& model, double max_stretch, int iterations,
+                              std::vector<Vec3>& x, std::vector<Vec3>& v) {
+  StretchLimits limits;
+  build_stretch_limits(model, max_stretch, limits);
+  return constrain_elongated_edges(model, limits, iterations, x, v);
+}
+
 double max_edge_stretch(const ClothModel& model, const std::vector<Vec3>& x) {
   double worst = 0.0;
-  for (const ClothEdge& e : model.edges)
-    worst = std::max(worst, glm::length(x[e.v[1]] - x[e.v[0]]) / e.rest_length);
+  const ClothEdge* edges = model.edges.data();
+  const Vec3* xp = x.data();
+  for (int k = 0; k < model.edge_count(); ++k)
+    worst =
+        std::max(worst, glm::length(xp[edges[k].v[1]] - xp[edges[k].v[0]]) / edges[k].rest_length);
   return worst;
 }
 
