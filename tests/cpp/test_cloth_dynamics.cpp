@@ -161,6 +161,34 @@ TEST(ClothConstraint, ElongatedEdgesAreShortenedShortOnesLeftAlone) {
   EXPECT_LE(max_edge_stretch(m, x), 1.1 + 1e-12);
 }
 
+TEST(ClothConstraint, LimitsTableHoldsTheMovableEdgesInOrderAndIsRebuiltInPlace) {
+  // The skirt's waist ring (8 particles, 8 edges) is pinned: those edges cannot be moved.
+  const ClothModel skirt = make_skirt(test::humanoid(), standing());
+  ClothWorkspace ws(skirt);
+  ASSERT_EQ(ws.stretch.max_stretch, -1.0);  // built by the first step, for its max_stretch
+  build_stretch_limits(skirt, 0.05, ws.stretch);
+  ASSERT_EQ(ws.stretch.edges.size(), 174u - 8u);
+  size_t k = 0;
+  for (const ClothEdge& e : skirt.edges) {
+    if (skirt.inv_mass[e.v[0]] + skirt.inv_mass[e.v[1]] == 0.0) continue;
+    const StretchLimits::Edge& t = ws.stretch.edges[k++];
+    EXPECT_EQ(t.a, e.v[0]);
+    EXPECT_EQ(t.b, e.v[1]);
+    EXPECT_EQ(t.limit, 1.05 * e.rest_length);
+    EXPECT_EQ(t.limit2, t.limit * t.limit);
+  }
+  const auto* storage = ws.stretch.edges.data();
+  build_stretch_limits(skirt, 0.2, ws.stretch);  // another setting: same storage
+  EXPECT_EQ(ws.stretch.edges.data(), storage);
+  EXPECT_EQ(ws.stretch.max_stretch, 0.2);
+  k = 0;
+  for (const ClothEdge& e : skirt.edges) {
+    if (skirt.inv_mass[e.v[0]] + skirt.inv_mass[e.v[1]] > 0.0) {
+      EXPECT_EQ(ws.stretch.edges[k++].limit, 1.2 * e.rest_length);
+    }
+  }
+}
+
 TEST(ClothDynamics, AttachedParticlesFollowTheirSegment) {
   const ClothModel skirt = make_skirt(test::humanoid(), standing());
   ClothStepSettings st;
