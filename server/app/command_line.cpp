@@ -64,6 +64,7 @@ const char* usage() {
          "  --max-subscribers N         streams per world (default 64)\n"
          "  --max-worlds N              worlds (default 256)\n"
          "  --max-sessions N            open sessions (default 4096)\n"
+         "  --max-sessions-per-client N open sessions from one client address (default 256)\n"
          "  --subscriber-queue N        frames a stream may fall behind before it loses frames\n"
          "                              (default 8)\n"
          "  --auth-secret-file F        OpenSession must present this file's contents (trailing\n"
@@ -71,7 +72,9 @@ const char* usage() {
          "  --tls-cert F --tls-key F    serve TLS with this PEM certificate chain and key\n"
          "  --data-dir DIR              models/, actions/, clips/ (default: the repository's "
          "data/)\n"
-         "  --log-level LEVEL           debug, info, warn or error (default info)\n";
+         "  --log-level LEVEL           debug, info, warn or error (default info)\n"
+         "  --record FILE               write every command the worlds apply, with its tick, to\n"
+         "                              FILE (`kinedyn replay FILE --out DIR` re-runs it)\n";
 }
 
 CommandLine parse_command_line(const std::vector<std::string>& args) {
@@ -112,6 +115,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       o.max_worlds = static_cast<int>(integer(flag, v, 1, 100000));
     } else if (flag == "--max-sessions") {
       o.max_sessions = static_cast<int>(integer(flag, v, 1, 10000000));
+    } else if (flag == "--max-sessions-per-client") {
+      o.max_sessions_per_client = static_cast<int>(integer(flag, v, 1, 10000000));
     } else if (flag == "--subscriber-queue") {
       o.subscriber_queue_frames = static_cast<int>(integer(flag, v, 1, 1024));
     } else if (flag == "--auth-secret-file") {
@@ -120,6 +125,9 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       cert_file = v;
     } else if (flag == "--tls-key") {
       key_file = v;
+    } else if (flag == "--record") {
+      if (v.empty()) throw Error(flag + ": needs a file name");
+      o.record_path = v;
     } else if (flag == "--data-dir") {
       o.data_dir = v;
     } else if (flag == "--log-level") {

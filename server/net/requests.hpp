@@ -10,7 +10,9 @@
 
 namespace kinedyn::net {
 
-grpc::Status open_session(ServerState&, const v1::OpenSessionRequest&, v1::OpenSessionResponse&);
+/// `client`: who asks (client_address of the peer), for the per-client session cap.
+grpc::Status open_session(ServerState&, const v1::OpenSessionRequest&, v1::OpenSessionResponse&,
+                          const std::string& client = "local");
 grpc::Status close_session(ServerState&, const Session&, const v1::CloseSessionRequest&,
                            v1::CloseSessionResponse&);
 
@@ -28,6 +30,9 @@ grpc::Status list_actions(ServerState&, const Session&, const v1::ListActionsReq
                           v1::ListActionsResponse&);
 grpc::Status upload_clip(ServerState&, const Session&, const v1::UploadClipRequest&,
                          v1::UploadClipResponse&);
+/// UploadClip's import of a checked request (also the replay's): the clip named and sourced as
+/// an upload; INVALID_ARGUMENT naming the line and the reason when it does not import.
+grpc::Status import_upload(const v1::UploadClipRequest& req, std::shared_ptr<const Clip>& clip);
 grpc::Status request_action(ServerState&, const Session&, const v1::RequestActionRequest&,
                             v1::RequestActionResponse&);
 
