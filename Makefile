@@ -35,6 +35,7 @@ help:
 	@echo "make web          build the live viewer's page (clients/web/dist) for kinedyn view"
 	@echo "make run          the animation server on 127.0.0.1:50051 (SERVER_ARGS=... for more flags)"
 	@echo "make lint / format  clang-format + ruff"
+	@echo "make soak         the long impulse storm, then SOAK_MINUTES (30) of 500 characters + 16 subscribers"
 
 # ---- bootstrap ---------------------------------------------------------------------------
 .stamp:
@@ -143,6 +144,17 @@ demo: build
 
 run: build
 	@exec $(BUILD)/kinedyn-server --listen 127.0.0.1:50051 $(SERVER_ARGS)
+
+# ---- reliability (docs/RELIABILITY.md): the long impulse storm, then the soak ----------------
+# The storm: 100 characters, 10,000 random impulses, forces and loads over a minute.  The soak:
+# SOAK_MINUTES (30) at 500 characters, 16 subscribers, random commands (tools/soak.py).
+SOAK_MINUTES ?= 30
+.PHONY: soak
+soak: build
+	@mkdir -p out/soak
+	@KINEDYN_STORM_CHARACTERS=100 KINEDYN_STORM_COMMANDS=10000 KINEDYN_STORM_SECONDS=60 \
+	  KINEDYN_STORM_REPORT=$(abspath out/soak/storm.json) nice -n 10 $(BUILD)/test_impulse_storm
+	@KINEDYN_BUILD_DIR=$(abspath $(BUILD)) SOAK_MINUTES=$(SOAK_MINUTES) nice -n 10 $(PY) tools/soak.py --out out/soak
 
 # ---- hygiene -----------------------------------------------------------------------------
 lint: $(VENV)/.installed

@@ -138,10 +138,16 @@ bool action_over(const ReactionCharacter& c) {
   return c.synth->current_id != c.progress->action_id || c.synth->current_finished;
 }
 
+// The rest timeout is for a figure twitching on the floor, not one still flying: a figure whose
+// pelvis moves faster than this is not lying however long ago it fell (an impulse storm flung
+// figures at 50 m/s for seconds, and their stand-up started in the air; docs/RELIABILITY.md).
+constexpr double kRestTimeoutSpeed = 2.0;  // m/s
+
 /// A fallen figure at rest: its root and joints hardly move (or it has lain long enough).
 bool at_rest(const ReactionSettings& s, const CharacterSimulation& sim, double down_time) {
-  if (down_time >= s.rest_timeout) return true;
   const BodyState& b = sim.body;
+  if (down_time >= s.rest_timeout && glm::length(b.root_linear_velocity) < kRestTimeoutSpeed)
+    return true;
   const double qd = b.qd.size() ? b.qd.cwiseAbs().maxCoeff() : 0.0;
   return glm::length(b.root_linear_velocity) < s.rest_speed &&
          glm::length(b.root_angular_velocity) < s.rest_rate && qd < s.rest_joint_rate;

@@ -215,6 +215,10 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     sim.regime = SupportRegime::Lying;
     sim.tip_velocity = Vec3(0.0);
     sim.velocity_bound_hits += bound_supported_root_acceleration(settings, ws.acc);
+    // A push on a lying figure (Δq̇ = H⁻¹Jᵀp on a light segment: 65,000 rad/s in the impulse
+    // storm) is bounded as in free flight, before it moves anything.
+    sim.velocity_bound_hits += bound_joint_rates(settings, sim.body);
+    sim.velocity_bound_hits += bound_root_velocity(settings, sim.body);
     integrate_euler(ws.acc, dt, sim.body);
     apply_joint_limits(model, sim.body);
     keep_supporting_feet_in_reach(model, sim.tracking, sim.body, ws.kin);
@@ -283,6 +287,13 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
       sim.regime = SupportRegime::Tipping;
       sim.tip_pivot = Vec3(balance.mmp.x, 0.0, balance.mmp.y);
       sim.tip_velocity += balance.tipping_acceleration * dt;
+      // A figure tips no faster than it could tumble in free flight (max_root_rate): a support
+      // shrunk to a sliver under an extreme push gave ~4e5 rad/s² in one step (the impulse
+      // storm, docs/RELIABILITY.md), which the fall below carried into a 12,500 rad/s flight.
+      if (const double w = glm::length(sim.tip_velocity); w > settings.max_root_rate) {
+        sim.tip_velocity *= settings.max_root_rate / w;
+        ++sim.velocity_bound_hits;
+      }
     } else if (sim.regime == SupportRegime::Tipping) {
       // Back inside: the ground takes the rotation (an inelastic landing of the sole).
       sim.tip_velocity = Vec3(0.0);
@@ -311,6 +322,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
         sim.body.root_linear_velocity +=
             glm::cross(sim.tip_velocity, sim.body.root_position - sim.tip_pivot);
         sim.body.root_angular_velocity += sim.tip_velocity;
+        sim.velocity_bound_hits += bound_root_velocity(settings, sim.body);  // free flight's
         sim.tip_velocity = Vec3(0.0);
         for (auto& a : sim.tracking.anchors) a.active = false;
         sim.regime = SupportRegime::Unsupported;

@@ -5,6 +5,7 @@
 
 #include "core/common/error.hpp"
 #include "core/world/character_step.hpp"
+#include "core/world/garment_recovery.hpp"
 
 namespace kinedyn::world {
 
@@ -246,6 +247,7 @@ void World::step_garments() {
     Garment& g = *c.garment;
     capture_body_frame(*c.model, c.kinematics, g.body);
     advance_cloth(*g.cloth, g.body);
+    recover_torn_garment(g, g.body);
   };
   const int n = static_cast<int>(garment_characters_.size());
   if (pool_)
