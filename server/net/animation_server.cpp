@@ -48,6 +48,11 @@ std::string AnimationServer::start() {
   // Notice peers that vanished without closing (a killed client behind a NAT).
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
+  // Accept the clients' keepalive pings (the Python client pings an open stream every 10 s, to
+  // notice a network that went silent): gRPC's default allows one per 5 minutes while the
+  // server sends nothing (a subscriber's window full), and answers a third with GOAWAY
+  // "too_many_pings", dropping every stream of that connection.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
   server_ = builder.BuildAndStart();
   if (!server_ || port == 0) {
     server_.reset();

@@ -34,10 +34,8 @@ std::shared_ptr<Session> AnimationService::admit(Ctx* ctx, const char*, grpc::St
   auto session = state_.authenticate(*ctx, status);
   if (!session) return nullptr;
   if (!session->limiter.try_acquire()) {
-    status = resource_exhausted(
-        "request rate: session " + std::to_string(session->id) + " is above " +
-        std::to_string(state_.options().max_requests_per_second) + " requests/s (burst " +
-        std::to_string(state_.options().max_request_burst) + ")");
+    status = request_rate_exceeded(session->id, state_.options().max_requests_per_second,
+                                   state_.options().max_request_burst);
     return nullptr;
   }
   return session;

@@ -64,9 +64,8 @@ v1::PlayCommandResult PlayReactor::run(const v1::PlayCommand& cmd) {
   out.set_request_id(cmd.request_id());
   grpc::Status s;
   if (!session_->limiter.try_acquire()) {
-    s = resource_exhausted("request rate: session " + std::to_string(session_->id) + " is above " +
-                           std::to_string(state_.options().max_requests_per_second) +
-                           " requests/s");
+    s = request_rate_exceeded(session_->id, state_.options().max_requests_per_second,
+                              state_.options().max_request_burst);
   } else {
     switch (cmd.command_case()) {
       case v1::PlayCommand::kSpawn: {

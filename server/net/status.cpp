@@ -1,6 +1,15 @@
 #include "net/status.hpp"
 
+#include <sstream>
+
 namespace kinedyn::net {
+
+grpc::Status request_rate_exceeded(std::uint64_t session, double rate, int burst) {
+  std::ostringstream m;  // a rate as given on the command line: 2000, 0.5 (not 2000.000000)
+  m << "request rate: session " << session << " is above " << rate << " requests/s (burst " << burst
+    << ")";
+  return resource_exhausted(m.str());
+}
 
 const char* status_code_name(grpc::StatusCode code) {
   switch (code) {

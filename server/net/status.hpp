@@ -3,6 +3,7 @@
 // read as what they mean.
 #include <grpcpp/support/status.h>
 
+#include <cstdint>
 #include <string>
 
 namespace kinedyn::net {
@@ -32,6 +33,10 @@ inline grpc::Status unavailable(std::string m) {
 inline grpc::Status internal_error(std::string m) {
   return {grpc::StatusCode::INTERNAL, std::move(m)};
 }
+
+/// RESOURCE_EXHAUSTED for a session over its request rate (unary calls and Play commands say
+/// the same): "request rate: session 3 is above 2000 requests/s (burst 4000)".
+grpc::Status request_rate_exceeded(std::uint64_t session, double rate, int burst);
 
 /// "INVALID_ARGUMENT" etc., for logs.
 const char* status_code_name(grpc::StatusCode code);

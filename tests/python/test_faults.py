@@ -10,7 +10,6 @@ import json
 import logging
 import os
 import random
-import re
 import shutil
 import signal
 import socket
@@ -406,14 +405,27 @@ def test_request_rate_and_burst_at_and_over_their_limits(data_dir):
         ask = (a.call, "ListWorlds", worlds_pb2.ListWorldsRequest())
         for _ in range(5):  # the burst
             ask[0](*ask[1:])
-        message = rf"request rate: session {a.session_id} is above 1(\.0+)? requests/s \(burst 5\)"
-        code, details = refused(*ask)
-        assert code == "RESOURCE_EXHAUSTED" and re.fullmatch(message, details), details
+        message = f"request rate: session {a.session_id} is above 1 requests/s (burst 5)"
+        assert refused(*ask) == ("RESOURCE_EXHAUSTED", message)
         time.sleep(1.1)  # one token back at 1 request/s
         ask[0](*ask[1:])
-        code, details = refused(*ask)
-        assert code == "RESOURCE_EXHAUSTED" and re.fullmatch(message, details), details
-        Client(s, "other").call("ListWorlds", worlds_pb2.ListWorldsRequest())  # per session
+        assert refused(*ask) == ("RESOURCE_EXHAUSTED", message)
+        # Play's commands draw on the same bucket and are refused the same way, the stream going on.
+        player = connect(s.address, name="player", reconnect=None)
+        w = player.create_world("metered").world_id  # 1 request
+        with player.play(w) as play:  # 2
+            for i in range(3):  # 3, 4, 5
+                play.spawn((2.0 * i, 0.0, 0.0))
+            with pytest.raises(KinedynError) as info:
+                for i in range(3, 6):  # the 6th (a 7th should a token have come back meanwhile)
+                    play.spawn((2.0 * i, 0.0, 0.0))
+            assert info.value.code == grpc.StatusCode.RESOURCE_EXHAUSTED and info.value.rpc == "Play.spawn"
+            assert (
+                info.value.message
+                == f"request rate: session {player.session.session_id} is above 1 requests/s (burst 5)"
+            )
+            assert play.next_frame(timeout=5).world_id == w
+        player.close()
     finally:
         s.stop()
 
@@ -434,6 +446,7 @@ class Relay:
         self._up.set()
         self._lock = threading.Lock()
         self._open = set()
+        self._silent = set()  # connections whose bytes are dropped, both ways
         threading.Thread(target=self._accept, daemon=True).start()
 
     def _accept(self):
@@ -459,7 +472,8 @@ class Relay:
     def _pump(self, a, b):
         try:
             while data := a.recv(65536):
-                b.sendall(data)
+                if a not in self._silent:
+                    b.sendall(data)
         except OSError:
             pass
         finally:
@@ -474,6 +488,12 @@ class Relay:
             except OSError:
                 pass
             s.close()
+
+    def silence(self):
+        """The open connections go silent: bytes are dropped both ways, nothing is closed or
+        reset (a partitioned network).  New connections go through."""
+        with self._lock:
+            self._silent |= self._open
 
     def cut(self):
         self._up.clear()
@@ -568,6 +588,36 @@ def test_a_broken_connection_resumes_the_same_session_and_stream(server, caplog)
             for m in messages
         )
         assert [x.world_id for x in c.list_worlds() if x.owned] == [w]  # the same session's world
+        watch.assert_kept_ticking()
+        reader.stream.cancel()
+        reader.join(5)
+    finally:
+        c.close()
+        relay.close()
+
+
+def test_a_network_that_goes_silent_is_noticed_by_keepalive_and_the_stream_resumes(server, caplog):
+    relay = Relay(server.port)
+    c = connect(relay.address, name="partitioned", reconnect=FAST, keepalive=1.0)
+    try:
+        w = c.create_world("partitioned").world_id
+        c.spawn(w)
+        reader = StreamReader(c.frames(w))
+        reader.start()
+        assert reader.wait_frames(3)
+        watch = TickWatch(Client(server, "partition-observer"), w)
+        with caplog.at_level(logging.INFO, logger="kinedyn.client"):
+            relay.silence()  # no reset, no close: without keepalive the stream would wait forever
+            n = len(reader.frames)
+            t0 = time.monotonic()
+            assert reader.wait_frames(n + 5, timeout=15), reader.error
+            took = time.monotonic() - t0
+        print(f"[faults] silent network: the stream resumed {took:.2f} s later (keepalive 1 s)")
+        assert took < 6.0, took
+        back = reader.stream.last_reconnect
+        assert back.session_kept and reader.stream.resubscribes == 1
+        lost = [r.getMessage() for r in caplog.records if r.getMessage().startswith("lost ")]
+        assert lost and "UNAVAILABLE" in lost[0], lost
         watch.assert_kept_ticking()
         reader.stream.cancel()
         reader.join(5)

@@ -48,6 +48,27 @@ _CHANNEL_OPTIONS = [
     ("grpc.max_send_message_length", 64 << 20),
 ]
 
+
+def keepalive_options(seconds: float | None) -> list:
+    """HTTP/2 pings every `seconds` while a call is open, and the connection declared dead
+    (UNAVAILABLE: the client reconnects) when one goes unanswered for min(seconds, 5 s): a
+    network that drops packets without a reset would otherwise stall a frame stream forever.
+    The server accepts pings every 5 s or more (server/net/animation_server.cpp)."""
+    if seconds is None:
+        return []
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise ValueError(f"keepalive: must be a finite number of seconds > 0 or None, got {seconds!r}")
+    ms = int(seconds * 1000)
+    return [
+        ("grpc.keepalive_time_ms", ms),
+        ("grpc.keepalive_timeout_ms", min(ms, 5000)),
+        ("grpc.keepalive_permit_without_calls", 0),
+        ("grpc.http2.max_pings_without_data", 0),  # a frame stream's client sends no data
+        ("grpc.http2.min_time_between_pings_ms", ms),
+        ("grpc.http2.ping_timeout_ms", min(ms, 5000)),
+    ]
+
+
 # connect()'s reconnect policy: try for 30 s, waits from 0.1 s doubling to 5 s, ±20 %.
 DEFAULT_RECONNECT = Backoff()
 
@@ -581,17 +602,18 @@ def connect(
     root_certificates: bytes | None = None,
     timeout: float = 10.0,
     reconnect: Backoff | None = DEFAULT_RECONNECT,
+    keepalive: float | None = 10.0,
 ) -> Client:
     """Opens a session on the server at `address` ("host:port").  `secret`: the server's
     --auth-secret-file contents; `root_certificates`: PEM to trust for a TLS server;
-    `reconnect`: the backoff when the server goes away (None: fail instead, see reconnect.py)."""
+    `reconnect`: the backoff when the server goes away (None: fail instead, see reconnect.py);
+    `keepalive`: seconds between pings on an open stream (keepalive_options; None: none)."""
+    options = _CHANNEL_OPTIONS + keepalive_options(keepalive)
 
     def open_channel() -> grpc.Channel:
         if root_certificates is not None:
-            return grpc.secure_channel(
-                address, grpc.ssl_channel_credentials(root_certificates), _CHANNEL_OPTIONS
-            )
-        return grpc.insecure_channel(address, _CHANNEL_OPTIONS)
+            return grpc.secure_channel(address, grpc.ssl_channel_credentials(root_certificates), options)
+        return grpc.insecure_channel(address, options)
 
     channel = open_channel()
     try:
