@@ -21,6 +21,14 @@ if(KINEDYN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets (fuzz/, make fuzz): clang only; every library gets coverage + ASan + UBSan.
+option(KINEDYN_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(KINEDYN_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
@@ -40,10 +48,11 @@ target_link_libraries(kinedyn_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_
 target_compile_options(kinedyn_core PRIVATE ${KINEDYN_WARNINGS})
 target_compile_definitions(kinedyn_core PUBLIC KINEDYN_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # The cloth frame (issue 6's 50 µs skirt goal) is small-vector arithmetic that -O3 inlines
-# and vectorises further than the build type's -O2.
+# and vectorises further than the build type's -O2.  -fno-math-errno: std::sqrt is then the
+# bare instruction, without the errno check and call for negative inputs (same values).
 foreach(f cloth_forces cloth_integrator stretch_constraint cloth_collision normal_control
           edge_length_control pn_triangle cloth_surface)
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp PROPERTIES COMPILE_OPTIONS -O3)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 endforeach()
 
 # ---- tests: one GoogleTest binary per tests/cpp/test_*.cpp ------------------------------
@@ -136,6 +145,12 @@ if(KINEDYN_SERVER AND (NOT KINEDYN_SANITIZE OR KINEDYN_SERVER_SANITIZE))
   target_compile_options(kinedyn-server PRIVATE ${KINEDYN_WARNINGS})
   set_target_properties(kinedyn-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+  # kinedyn-replay: re-runs a --record command log without the network (net/replay.hpp).
+  add_executable(kinedyn-replay ${CMAKE_SOURCE_DIR}/server/replay/main.cpp)
+  target_link_libraries(kinedyn-replay PRIVATE kinedyn_net)
+  target_compile_options(kinedyn-replay PRIVATE ${KINEDYN_WARNINGS})
+  set_target_properties(kinedyn-replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
   # The world benchmark also measures frame encoding (server/net, no network).
   if(TARGET bench_world)
     target_link_libraries(bench_world PRIVATE kinedyn_net)
@@ -156,3 +171,7 @@ if(KINEDYN_SERVER AND (NOT KINEDYN_SANITIZE OR KINEDYN_SERVER_SANITIZE))
   endif()
 endif()
 # ==== end of the animation server block ======================================================
+
+if(KINEDYN_FUZZ)
+  add_subdirectory(fuzz)
+endif()

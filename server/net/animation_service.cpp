@@ -1,5 +1,6 @@
 #include "net/animation_service.hpp"
 
+#include "net/client_address.hpp"
 #include "net/frames_reactor.hpp"
 #include "net/log.hpp"
 #include "net/play_reactor.hpp"
@@ -34,10 +35,8 @@ std::shared_ptr<Session> AnimationService::admit(Ctx* ctx, const char*, grpc::St
   auto session = state_.authenticate(*ctx, status);
   if (!session) return nullptr;
   if (!session->limiter.try_acquire()) {
-    status = resource_exhausted(
-        "request rate: session " + std::to_string(session->id) + " is above " +
-        std::to_string(state_.options().max_requests_per_second) + " requests/s (burst " +
-        std::to_string(state_.options().max_request_burst) + ")");
+    status = request_rate_exceeded(session->id, state_.options().max_requests_per_second,
+                                   state_.options().max_request_burst);
     return nullptr;
   }
   return session;
@@ -65,8 +64,9 @@ grpc::ServerUnaryReactor* AnimationService::serve(
 
 grpc::ServerUnaryReactor* AnimationService::OpenSession(Ctx* ctx, const v1::OpenSessionRequest* req,
                                                         v1::OpenSessionResponse* resp) {
-  grpc::Status status = state_.shutting_down() ? unavailable("server shutting down")
-                                               : open_session(state_, *req, *resp);
+  grpc::Status status = state_.shutting_down()
+                            ? unavailable("server shutting down")
+                            : open_session(state_, *req, *resp, client_address(ctx->peer()));
   log_result("OpenSession", resp->session_id(), status);
   grpc::ServerUnaryReactor* r = ctx->DefaultReactor();
   r->Finish(status);

@@ -19,6 +19,7 @@
 #include "core/world/character_synth.hpp"
 #include "core/world/model_library.hpp"
 #include "core/world/tick_loop.hpp"
+#include "net/command_recorder.hpp"
 #include "net/rate_limiter.hpp"
 #include "net/server_options.hpp"
 #include "net/world_hub.hpp"
@@ -31,6 +32,7 @@ struct Session {
   SessionId id = 0;
   std::string token;
   std::string client_name;
+  std::string client;  // the peer's address without its port (client_address.hpp)
   RateLimiter limiter;
   int characters = 0;  // alive or queued, over all worlds (guarded by ServerState::mutex)
 
@@ -77,6 +79,7 @@ class ServerState {
   std::mutex mutex;
   std::unordered_map<std::string, std::shared_ptr<Session>> sessions;  // by token
   std::unordered_map<SessionId, Session*> sessions_by_id;
+  std::unordered_map<std::string, int> sessions_per_client;  // open sessions by Session::client
   std::map<world::WorldId, WorldEntry> worlds;
   std::unordered_map<world::CharacterId, CharacterEntry> characters;
   SessionId next_session = 1;
@@ -92,6 +95,11 @@ class ServerState {
   world::TickLoop loop;
   std::shared_ptr<FrameBufferPool> buffers = std::make_shared<FrameBufferPool>();
   std::shared_ptr<FrameSender> sender = std::make_shared<FrameSender>();
+  // --record: set by open_recorder() before the server starts, null when not recording.
+  std::unique_ptr<CommandRecorder> recorder;
+
+  /// Opens the --record log, if asked for (Error when it cannot be created).
+  void open_recorder();
 
  private:
   const ServerOptions options_;

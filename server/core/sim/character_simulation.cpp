@@ -8,6 +8,7 @@
 #include "core/dynamics/inverse_dynamics.hpp"
 #include "core/dynamics/mass_matrix.hpp"
 #include "core/dynamics/zero_moment_point.hpp"
+#include "core/kinematics/kinematics_cache.hpp"
 #include "core/sim/integrate.hpp"
 #include "core/sim/support_hold.hpp"
 
@@ -43,6 +44,7 @@ SimulationWorkspace::SimulationWorkspace(const Model& model)
       free_acc(Eigen::VectorXd::Zero(kRootDofs + model.dof_count())),
       free_matrix(
           Eigen::MatrixXd::Zero(kRootDofs + model.dof_count(), kRootDofs + model.dof_count())),
+      free_factor(model),
       free_solver(kRootDofs + model.dof_count()),
       inverse_inertia(model),
       before_impulse(BodyState::standing(model)) {}
@@ -116,15 +118,17 @@ namespace {
 /// cannot swing faster than its muscles allow, and the root's reaction keeps the momentum.
 /// The damping (c_j = λ H_jj) is implicit over the substep, (H + h C) a = [0; τ] − b − C q̇:
 /// unconditionally stable whatever the ratio of a light limb's inertia to the step.
+/// `h_current`: dyn.H already holds this state's floating-base H (the last substep's momentum
+/// projection formed it, and only velocities have changed since).
 void free_body_motion(const Model& model, CharacterSimulation& sim, SimulationWorkspace& ws,
-                      double h_step, double joint_damping) {
+                      double h_step, double joint_damping, bool h_current) {
   DynamicsWorkspace& dyn = ws.dynamic.dyn;
   const int n = model.dof_count();
   ws.acc.root_linear = Vec3(0.0);
   ws.acc.root_angular = Vec3(0.0);
   inverse_dynamics(model, sim.body, ws.acc, &sim.loads, Base::Floating, dyn);
   ws.free_tau = dyn.tau;  // H_·j θ̈ + b with a_r = 0
-  mass_matrix(model, sim.body, &sim.loads, Base::Floating, dyn);
+  if (!h_current) mass_matrix(model, sim.body, &sim.loads, Base::Floating, dyn);
   ws.root_inertia = dyn.H.topLeftCorner<6, 6>();
   const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> rr(ws.root_inertia);
   const Eigen::Matrix<double, 6, 1> a_r = rr.solve(-ws.free_tau.head<6>());
@@ -143,8 +147,16 @@ void free_body_motion(const Model& model, CharacterSimulation& sim, SimulationWo
   }
   // The root rows: 0 − b_r.
   ws.free_rhs.head<6>() = -(ws.free_tau.head<6>() - dyn.H.topRightCorner(6, n) * ws.acc.qdd);
-  ws.free_solver.compute(ws.free_matrix);
-  ws.free_acc = ws.free_solver.solve(ws.free_rhs);
+  // H + h C has H's sparsity (C is diagonal; two limbs share no inertia): its factorization
+  // along the kinematic tree (collision_inertia_factorization.hpp) costs Σ depth², a tenth of
+  // the dense LDLT it replaced, and solves the same system (to rounding, ~1e-15 relative).
+  if (ws.free_factor.factorize(ws.free_matrix)) {
+    ws.free_acc = ws.free_rhs;
+    ws.free_factor.solve_in_place(ws.free_acc);
+  } else {
+    ws.free_solver.compute(ws.free_matrix);
+    ws.free_acc = ws.free_solver.solve(ws.free_rhs);
+  }
   ws.acc.root_linear = Vec3(ws.free_acc[0], ws.free_acc[1], ws.free_acc[2]);
   ws.acc.root_angular = Vec3(ws.free_acc[3], ws.free_acc[4], ws.free_acc[5]);
   ws.acc.qdd = ws.free_acc.tail(n);
@@ -210,12 +222,16 @@ void rotate_figure(const Vec3& pivot, const Vec3& r, CharacterSimulation& sim) {
 void simulate_step(const Model& model, const Clip& clip, const SimulationSettings& settings,
                    CharacterSimulation& sim, SimulationWorkspace& ws) {
   const double dt = settings.dt, t = sim.motion_time;
-  forward_kinematics(model, sim.body, ws.kin);
+  // One Kinematics for the whole step (kinematics_cache.hpp): the anchors, tracking, inverse
+  // dynamics, the ZMP and the mass matrix all see the same state, whose positions and
+  // velocities are computed once (and not at all when the last step's support hold left them).
+  Kinematics& kin = ws.dynamic.dyn.kin;
+  cached_forward_kinematics(model, sim.body, kin);
   const bool lying = sim.fell && sim.lying;
-  if (!sim.fell || lying) update_anchors(model, clip, t, ws.kin, sim.tracking);
+  if (!sim.fell || lying) update_anchors(model, clip, t, kin, sim.tracking);
 
   // Controller: tracking (2.4), then dynamic control (2.5).
-  track_motion(model, sim.body, clip, t, sim.tracking, settings.tracking, ws.tracking, ws.acc);
+  track_motion(model, sim.body, clip, t, sim.tracking, settings.tracking, ws.tracking, kin, ws.acc);
   ws.tracking_acc = ws.acc;
   std::array<bool, kLimbCount> supporting{};
   for (int li = 0; li < kLimbCount; ++li) supporting[li] = sim.tracking.anchors[li].active;
@@ -235,10 +251,14 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     sim.regime = SupportRegime::Lying;
     sim.tip_velocity = Vec3(0.0);
     sim.velocity_bound_hits += bound_supported_root_acceleration(settings, ws.acc);
+    // A push on a lying figure (Δq̇ = H⁻¹Jᵀp on a light segment: 65,000 rad/s in the impulse
+    // storm) is bounded as in free flight, before it moves anything.
+    sim.velocity_bound_hits += bound_joint_rates(settings, sim.body);
+    sim.velocity_bound_hits += bound_root_velocity(settings, sim.body);
     integrate_euler(ws.acc, dt, sim.body);
     apply_joint_limits(model, sim.body);
-    keep_supporting_feet_in_reach(model, sim.tracking, sim.body, ws.kin);
-    hold_supporting_limbs(model, sim.tracking, sim.body, ws.kin);
+    keep_supporting_feet_in_reach(model, sim.tracking, sim.body, kin);
+    hold_supporting_limbs(model, sim.tracking, sim.body, kin);
   } else if (!balance.supported || sim.fell) {
     sim.regime = SupportRegime::Unsupported;
     if (!sim.fell) sim.lying = false;  // off the ground: the stand-up's stance is over
@@ -254,8 +274,8 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     for (int i = 0; i < substeps; ++i) {
       if (i > 0)
         track_motion(model, sim.body, clip, t + i * h, sim.tracking, settings.tracking, ws.tracking,
-                     ws.acc);
-      free_body_motion(model, sim, ws, h, settings.free_joint_damping);
+                     kin, ws.acc);
+      free_body_motion(model, sim, ws, h, settings.free_joint_damping, i > 0);
       // The momentum the step must end with: what the figure had, plus gravity's impulse
       // (and nothing about its centre of mass); free_body_motion left H of this state.
       const Eigen::Matrix<double, 6, 1> p0 = momentum(ws.dynamic.dyn.H, sim.body, ws.velocity);
@@ -303,6 +323,13 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
       sim.regime = SupportRegime::Tipping;
       sim.tip_pivot = Vec3(balance.mmp.x, 0.0, balance.mmp.y);
       sim.tip_velocity += balance.tipping_acceleration * dt;
+      // A figure tips no faster than it could tumble in free flight (max_root_rate): a support
+      // shrunk to a sliver under an extreme push gave ~4e5 rad/s² in one step (the impulse
+      // storm, docs/RELIABILITY.md), which the fall below carried into a 12,500 rad/s flight.
+      if (const double w = glm::length(sim.tip_velocity); w > settings.max_root_rate) {
+        sim.tip_velocity *= settings.max_root_rate / w;
+        ++sim.velocity_bound_hits;
+      }
     } else if (sim.regime == SupportRegime::Tipping &&
                (sim.tip_angle > 0.0 || glm::dot(sim.tip_velocity, sim.tip_axis) > 0.0)) {
       // Tipping from an impulse (impulse_tipping.hpp) while the sole still touches flat, or
@@ -324,8 +351,8 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     // its final pelvis is higher than this stance allows, and would pull the feet off the
     // ground).  Otherwise a pelvis pushed out of reach is left to the legs' closest pose.
     if (sim.lying && sim.body.root_linear_velocity.y > 0.0)
-      keep_supporting_feet_in_reach(model, sim.tracking, sim.body, ws.kin);
-    hold_supporting_limbs(model, sim.tracking, sim.body, ws.kin);
+      keep_supporting_feet_in_reach(model, sim.tracking, sim.body, kin);
+    hold_supporting_limbs(model, sim.tracking, sim.body, kin);
     if (sim.regime == SupportRegime::Tipping) {
       const Vec3 r = sim.tip_velocity * dt;
       rotate_figure(sim.tip_pivot, r, sim);
@@ -339,6 +366,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
         sim.body.root_linear_velocity +=
             glm::cross(sim.tip_velocity, sim.body.root_position - sim.tip_pivot);
         sim.body.root_angular_velocity += sim.tip_velocity;
+        sim.velocity_bound_hits += bound_root_velocity(settings, sim.body);  // free flight's
         sim.tip_velocity = Vec3(0.0);
         for (auto& a : sim.tracking.anchors) a.active = false;
         sim.regime = SupportRegime::Unsupported;
