@@ -112,7 +112,7 @@ TEST(ImpulseTipping, BracedJointsCarryAChestPushToTheGround) {
   InverseInertia inv(m);
   double ground_share[2] = {0.0, 0.0};
   double pelvis_speed[2] = {0.0, 0.0};
-  const double impedance[2] = {0.0, ImpactSupport{}.joint_impedance};
+  const double impedance[2] = {0.0, 1.0};  // free, braced
   for (int k = 0; k < 2; ++k) {
     test::SceneFigure f(m);
     f.update();

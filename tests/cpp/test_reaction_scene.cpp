@@ -64,11 +64,10 @@ TEST(ReactionScene, ASmallPushIsLeftToDynamicControl) {
   EXPECT_LT(vmax, 0.5);
 }
 
-// The pelvis pushed at 35 N·s moves back at 0.5–1 m/s with both feet down (eq. 3.6): the
-// protective step is generated and handed to the synthesizer at once (3.5.1).  (The figure
-// braces against the push, ImpactSupport::joint_impedance: 10 N·s moves it at 0.2 m/s.)
+// The pelvis pushed at 10 N·s moves back at 0.5–1 m/s with both feet down (eq. 3.6): the
+// protective step is generated and handed to the synthesizer at once (3.5.1).
 TEST(ReactionScene, AMediumPushStartsAProtectiveStep) {
-  const SceneRun r = pushed("pelvis", 35.0, 8);
+  const SceneRun r = pushed("pelvis", 10.0, 8);
   const std::vector<std::string> ev = reaction_events(r);
   ASSERT_FALSE(ev.empty());
   EXPECT_EQ(ev.front().rfind("reaction_started protective_step", 0), 0u) << ev.front();
@@ -83,7 +82,7 @@ TEST(ReactionScene, AMediumPushStartsAProtectiveStep) {
 
 // Harder, the root moves faster than 1 m/s (eq. 3.9), backward: the prepared fall backward.
 TEST(ReactionScene, AHardPushStartsTheFallBackward) {
-  const SceneRun r = pushed("pelvis", 70.0, 7);
+  const SceneRun r = pushed("pelvis", 20.0, 7);
   const std::vector<std::string> ev = reaction_events(r);
   ASSERT_FALSE(ev.empty());
   EXPECT_EQ(ev.front(), "reaction_started fall backward");

@@ -49,7 +49,7 @@ struct Fixture {
 
 TEST(WorldCharacterReactions, APushOnThePelvisStartsAProtectiveStep) {
   Fixture f;
-  f.run(6, 4, 35.0);  // braced (ImpactSupport::joint_impedance): 0.6 m/s
+  f.run(6, 4, 10.0);
   const CharacterEvent* e = f.first(EventKind::ReactionStarted);
   ASSERT_NE(e, nullptr);
   EXPECT_STREQ(e->detail, "protective_step");
@@ -60,7 +60,7 @@ TEST(WorldCharacterReactions, APushOnThePelvisStartsAProtectiveStep) {
 
 TEST(WorldCharacterReactions, AHarderPushStartsTheFallBackward) {
   Fixture f;
-  f.run(5, 4, 70.0);
+  f.run(5, 4, 20.0);
   const CharacterEvent* e = f.first(EventKind::ReactionStarted);
   ASSERT_NE(e, nullptr);
   EXPECT_STREQ(e->detail, "fall");

@@ -4,10 +4,10 @@
 
 namespace kinedyn {
 
-KinematicsStamp::KinematicsStamp(const Model& model)
-    : pose(7 + model.dof_count(), 0.0),
-      rates(6 + model.dof_count(), 0.0),
-      acceleration(6 + model.dof_count(), 0.0) {}
+KinematicsStamp::KinematicsStamp(const Model& m)
+    : pose(7 + m.dof_count(), 0.0),
+      rates(6 + m.dof_count(), 0.0),
+      acceleration(6 + m.dof_count(), 0.0) {}
 
 namespace {
 

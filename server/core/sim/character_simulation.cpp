@@ -330,11 +330,12 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
         sim.tip_velocity *= settings.max_root_rate / w;
         ++sim.velocity_bound_hits;
       }
-    } else if (sim.regime == SupportRegime::Tipping &&
-               (sim.tip_angle > 0.0 || glm::dot(sim.tip_velocity, sim.tip_axis) > 0.0)) {
-      // Tipping from an impulse (impulse_tipping.hpp) while the sole still touches flat, or
-      // with its ZMP on the polygon left at the edge: the rotation about the pivot goes on,
-      // driven (restored, usually) by the moment the ground cannot supply there.
+    } else if (sim.regime == SupportRegime::Tipping && sim.tip_angle == 0.0 &&
+               glm::dot(sim.tip_velocity, sim.tip_axis) > 0.0) {
+      // Tipping just started by an impulse (impulse_tipping.hpp), the sole still flat: the ZMP
+      // of the joint motion alone says nothing of it, so the rotation about the pivot goes on
+      // for this step, driven by the moment the ground cannot supply there.  From the next
+      // step the tilted sole's polygon judges it, as for any tipping.
       const Vec3 m = support_moment(balance.zmp, sim.tip_pivot);
       const Mat3 inertia = whole_body_inertia_about(ws.dynamic.dyn, sim.tip_pivot);
       sim.tip_velocity += glm::inverse(inertia) * Vec3(-m.x, 0.0, -m.z) * dt;

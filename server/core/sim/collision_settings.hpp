@@ -10,10 +10,12 @@ struct ImpactSupport {
   bool tipping = true;            // false: the ground holds any impulse (feet rooted)
   double duration = 0.05;         // s, [0, 1]: a punch or a push lasts some 30–100 ms
   double contact_height = 0.005;  // m, [0, 0.1]: sole vertices at or below this touch
-  // s, [0, 1e6]: each joint of a standing figure struck on its trunk (or pushed from outside)
-  // resists the impact with −s H_jj Δθ̇_j (prepare_inverse_inertia): braced muscles carry a
-  // push on the chest to the whole body (0: free joints, the chest alone swings back).
-  double joint_impedance = 1.0;
+  // s, [0, 1e6]: each joint of a figure struck on its trunk (or pushed from outside) resists
+  // the impact with −s H_jj Δθ̇_j (prepare_inverse_inertia): braced muscles carry a push on the
+  // chest to the whole body.  0 (default): free joints, the chest alone swings back.  Opt-in:
+  // with s = 1 a 15 N·s push on the chest moves the pelvis at 0.1 m/s and the balance control
+  // does not yet recover from that (test_world's small push falls); see docs/reactions.md.
+  double joint_impedance = 0.0;
   void validate() const;
 };
 
