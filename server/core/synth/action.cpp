@@ -5,6 +5,7 @@
 
 #include "core/common/error.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "core/motion/clip_state.hpp"
 
 namespace kinedyn::synth {
 
@@ -26,12 +27,7 @@ VelocityProfile compute_profile(const Clip& clip, const Model& model) {
       p.joint[d] = std::max(p.joint[d], std::abs(s.qd[d]));
     p.root_linear = std::max(p.root_linear, glm::length(s.root_linear_velocity));
     p.root_angular = std::max(p.root_angular, glm::length(s.root_angular_velocity));
-    b.root_position = s.root_position;
-    b.root_orientation = s.root_orientation;
-    b.root_linear_velocity = s.root_linear_velocity;
-    b.root_angular_velocity = s.root_angular_velocity;
-    b.q = s.q;
-    b.qd = s.qd;
+    assign_state(s, b);
     forward_kinematics(model, b, k);
     forward_velocities(model, b, k);
     for (int li = 0; li < kLimbCount; ++li)
