@@ -42,11 +42,15 @@ set(KINEDYN_WARNINGS -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wno-missing-fiel
 
 # ---- the simulation core: no network code -----------------------------------------------
 file(GLOB_RECURSE KINEDYN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/server/core/*.cpp)
-add_library(kinedyn_core STATIC ${KINEDYN_CORE_SOURCES})
+# The checkout's paths go into one generated source file, not a compile definition: an absolute
+# path in the flags of every translation unit would defeat ccache across clones and worktrees.
+set(KINEDYN_CONFIGURED_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
+set(KINEDYN_DATA_DIR_CONFIG ${CMAKE_BINARY_DIR}/generated/data_dir_config.cpp)
+configure_file(${CMAKE_SOURCE_DIR}/server/core/common/data_dir_config.cpp.in ${KINEDYN_DATA_DIR_CONFIG} @ONLY)
+add_library(kinedyn_core STATIC ${KINEDYN_CORE_SOURCES} ${KINEDYN_DATA_DIR_CONFIG})
 target_include_directories(kinedyn_core PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(kinedyn_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json kinedyn_glm Threads::Threads)
 target_compile_options(kinedyn_core PRIVATE ${KINEDYN_WARNINGS})
-target_compile_definitions(kinedyn_core PUBLIC KINEDYN_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # The cloth frame (issue 6's 50 µs skirt goal) is small-vector arithmetic that -O3 inlines
 # and vectorises further than the build type's -O2.  -fno-math-errno: std::sqrt is then the
 # bare instruction, without the errno check and call for negative inputs (same values).
@@ -64,7 +68,6 @@ foreach(src ${KINEDYN_TEST_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE kinedyn_core GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${KINEDYN_WARNINGS})
-  target_compile_definitions(${name} PRIVATE KINEDYN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
@@ -77,7 +80,6 @@ if(KINEDYN_BENCH AND NOT KINEDYN_SANITIZE)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE kinedyn_core benchmark::benchmark_main)
     target_compile_options(${name} PRIVATE ${KINEDYN_WARNINGS} -O3)
-    target_compile_definitions(${name} PRIVATE KINEDYN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   endforeach()
 endif()

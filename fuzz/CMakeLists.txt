@@ -14,11 +14,10 @@ endforeach()
 set(KINEDYN_FUZZ_REST_SOURCES ${KINEDYN_CORE_SOURCES})
 list(REMOVE_ITEM KINEDYN_FUZZ_REST_SOURCES ${KINEDYN_FUZZ_FORMAT_SOURCES})
 
-add_library(kinedyn_fuzz_formats STATIC ${KINEDYN_FUZZ_FORMAT_SOURCES})
+add_library(kinedyn_fuzz_formats STATIC ${KINEDYN_FUZZ_FORMAT_SOURCES} ${KINEDYN_DATA_DIR_CONFIG})
 target_include_directories(kinedyn_fuzz_formats PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(kinedyn_fuzz_formats PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                                                   kinedyn_glm Threads::Threads)
-target_compile_definitions(kinedyn_fuzz_formats PUBLIC KINEDYN_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 
 set(KINEDYN_FUZZ_PARSERS bvh deepmimic_character deepmimic_motion model_json keyframed_action
                          clip_json obj_garment retarget_map)
@@ -39,8 +38,7 @@ if(TARGET kinedyn_proto)
   set_target_properties(fuzz_requests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
   add_executable(fuzz_request_seeds request_seeds.cpp)
-  target_link_libraries(fuzz_request_seeds PRIVATE kinedyn_proto)
-  target_compile_definitions(fuzz_request_seeds PRIVATE KINEDYN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_link_libraries(fuzz_request_seeds PRIVATE kinedyn_proto kinedyn_fuzz_formats)
   set_target_properties(fuzz_request_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
 
@@ -48,5 +46,4 @@ endif()
 # sanitizers without a second compile of the core.  Not built by `make fuzz`.
 add_executable(fuzz_regressions_test ${CMAKE_SOURCE_DIR}/tests/cpp/test_fuzz_regressions.cpp)
 target_link_libraries(fuzz_regressions_test PRIVATE kinedyn_fuzz_formats GTest::gtest_main)
-target_compile_definitions(fuzz_regressions_test PRIVATE KINEDYN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set_target_properties(fuzz_regressions_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/data_dir.hpp"
 #include "core/world/character.hpp"
 #include "fuzz_input.hpp"
 #include "net/log.hpp"
@@ -35,7 +36,7 @@ ServerState& state() {
   static ServerState* st = [] {
     set_log_level(LogLevel::Error);
     ServerOptions o;
-    o.data_dir = KINEDYN_DATA_DIR;
+    o.data_dir = data_dir();
     o.threads = 1;
     o.max_characters_per_world = 6;
     o.max_characters_per_session = 4;

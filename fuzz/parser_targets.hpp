@@ -10,6 +10,7 @@
 #include "core/action/keyframed_action.hpp"
 #include "core/cloth/body_frame.hpp"
 #include "core/cloth/obj_import.hpp"
+#include "core/common/data_dir.hpp"
 #include "core/model/model.hpp"
 #include "core/motion/bvh.hpp"
 #include "core/motion/clip.hpp"
@@ -59,8 +60,8 @@ inline void run_deepmimic_character(const std::string& text) {
 
 /// DeepMimic motion JSON for the shipped humanoid3d character.
 inline void run_deepmimic_motion(const std::string& text) {
-  static const DeepMimicCharacter character = load_deepmimic_character(
-      std::string(KINEDYN_DATA_DIR) + "/mocap/deepmimic/humanoid3d_character.txt");
+  static const DeepMimicCharacter character =
+      load_deepmimic_character(kinedyn::data_dir() + "/mocap/deepmimic/humanoid3d_character.txt");
   expect_clean([&] {
     const DeepMimicMotion m = parse_deepmimic_motion(text, "fuzz.txt", character);
     for (double t : m.times) require_finite(t, "DeepMimic frame time");

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "core/common/data_dir.hpp"
 #include "kinedyn/v1/animation.pb.h"
 #include "request_ops.hpp"
 
@@ -154,7 +155,7 @@ int main(int argc, char** argv) {
     std::string s;
     v1::UploadClipRequest up;
     up.set_name("fuzz_clip");
-    up.set_bvh(read(std::string(KINEDYN_SOURCE_DIR) + "/tests/fixtures/bvh/valid_small.bvh"));
+    up.set_bvh(read(kinedyn::source_dir() + "/tests/fixtures/bvh/valid_small.bvh"));
     append_record(s, RequestOp::UploadClip, up.SerializeAsString());
     append_record(s, RequestOp::ListActions, "");
     append_record(s, RequestOp::CreateWorld, world());

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "app/command_line.hpp"
+#include "core/common/data_dir.hpp"
 #include "core/common/error.hpp"
 #include "core/model/model.hpp"
 #include "net/animation_server.hpp"
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
     std::fputs(app::usage(), stdout);
     return 0;
   }
-  if (cl.options.data_dir.empty()) cl.options.data_dir = KINEDYN_DATA_DIR;
+  if (cl.options.data_dir.empty()) cl.options.data_dir = data_dir();
   net::set_log_level(cl.log_level);
 
   net::AnimationServer server(cl.options);

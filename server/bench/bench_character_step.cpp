@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/action/keyframed_action.hpp"
+#include "core/common/data_dir.hpp"
 #include "core/sim/character_simulation.hpp"
 
 namespace {
@@ -14,13 +15,13 @@ namespace {
 using namespace kinedyn;
 
 const Model& humanoid() {
-  static const Model m = load_model_file(std::string(KINEDYN_DATA_DIR) + "/models/humanoid.json");
+  static const Model m = load_model_file(kinedyn::data_dir() + "/models/humanoid.json");
   return m;
 }
 
 const Clip& squat() {
   static const Clip c =
-      load_keyframed_action(std::string(KINEDYN_DATA_DIR) + "/actions/squat.json", humanoid());
+      load_keyframed_action(kinedyn::data_dir() + "/actions/squat.json", humanoid());
   return c;
 }
 

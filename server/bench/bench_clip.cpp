@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "core/common/data_dir.hpp"
 #include "core/motion/clip.hpp"
 #include "core/motion/clip_import.hpp"
 
@@ -11,7 +12,7 @@ namespace {
 
 using namespace kinedyn;
 
-const std::string kWalk = std::string(KINEDYN_DATA_DIR) + "/mocap/cmu/02_01.bvh";
+const std::string kWalk = kinedyn::data_dir() + "/mocap/cmu/02_01.bvh";
 
 const Clip& walk() {
   static const Clip c = [] {

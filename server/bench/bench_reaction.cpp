@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "core/common/data_dir.hpp"
 #include "core/reaction/reaction_generator.hpp"
 
 namespace {
@@ -12,7 +13,7 @@ namespace {
 using namespace kinedyn;
 
 const Model& humanoid() {
-  static const Model m = load_model_file(std::string(KINEDYN_DATA_DIR) + "/models/humanoid.json");
+  static const Model m = load_model_file(kinedyn::data_dir() + "/models/humanoid.json");
   return m;
 }
 

@@ -9,6 +9,7 @@
 
 #include <memory>
 
+#include "core/common/data_dir.hpp"
 #include "core/synth/action_library.hpp"
 #include "core/synth/synthesizer.hpp"
 
@@ -21,9 +22,8 @@ constexpr double kDt = 1.0 / 30.0;
 
 const std::shared_ptr<const ActionLibrary>& library() {
   static const auto lib = load_action_library(
-      std::make_shared<const Model>(
-          load_model_file(std::string(KINEDYN_DATA_DIR) + "/models/humanoid.json")),
-      KINEDYN_DATA_DIR);
+      std::make_shared<const Model>(load_model_file(kinedyn::data_dir() + "/models/humanoid.json")),
+      kinedyn::data_dir());
   return lib;
 }
 

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "core/common/data_dir.hpp"
 #include "core/world/character_factory.hpp"
 #include "core/world/world.hpp"
 #include "net/frame_encoder.hpp"
@@ -27,12 +28,12 @@ namespace {
 
 std::shared_ptr<const Model> humanoid() {
   static const auto m = std::make_shared<const Model>(
-      load_model_file(std::string(KINEDYN_SOURCE_DIR) + "/data/models/humanoid.json"));
+      load_model_file(kinedyn::source_dir() + "/data/models/humanoid.json"));
   return m;
 }
 
 CharacterFactory& factory() {
-  static CharacterFactory f(std::string(KINEDYN_SOURCE_DIR) + "/data");
+  static CharacterFactory f(kinedyn::source_dir() + "/data");
   return f;
 }
 

@@ -3,12 +3,13 @@
 #include <random>
 #include <string>
 
+#include "core/common/data_dir.hpp"
 #include "core/model/model.hpp"
 #include "core/model/state.hpp"
 
 namespace kinedyn::test {
 
-inline std::string source_path(const std::string& rel) { return std::string(KINEDYN_SOURCE_DIR) + "/" + rel; }
+inline std::string source_path(const std::string& rel) { return kinedyn::source_dir() + "/" + rel; }
 
 inline const Model& humanoid() {
   static const Model m = load_model_file(source_path("data/models/humanoid.json"));

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/common/data_dir.hpp"
 #include "core/common/json_util.hpp"
 #include "core/model/model.hpp"
 
@@ -135,7 +136,8 @@ Model parse_model_json(const std::string& text, const std::string& source, doubl
     Segment seg;
     seg.name = r.string(js, "name", path);
     if (seg.name.empty()) r.fail(path + ".name", "empty name");
-    if (m.find_segment(seg.name) >= 0) r.fail(path + ".name", "duplicate segment '" + seg.name + "'");
+    if (m.find_segment(seg.name) >= 0)
+      r.fail(path + ".name", "duplicate segment '" + seg.name + "'");
     seg.joint = r.string(js, "joint", path);
     const Json& parent = r.member(js, "parent", path);
     if (i == 0) {
@@ -157,7 +159,8 @@ Model parse_model_json(const std::string& text, const std::string& source, doubl
         const std::string dp = path + ".dofs[" + std::to_string(k) + "]";
         Dof d;
         d.segment = static_cast<int>(i);
-        if (!parse_axis(r.string(dofs[k], "axis", dp), d.axis)) r.fail(dp + ".axis", "expected x, y or z");
+        if (!parse_axis(r.string(dofs[k], "axis", dp), d.axis))
+          r.fail(dp + ".axis", "expected x, y or z");
         for (int prev = seg.first_dof; prev < m.dof_count(); ++prev)
           if (m.dofs[prev].axis == d.axis) r.fail(dp + ".axis", "axis repeated within a joint");
         d.name = seg.joint + "_" + r.string(dofs[k], "axis", dp);
@@ -181,9 +184,11 @@ Model parse_model_json(const std::string& text, const std::string& source, doubl
     if (i > 0 && seg.dof_count == 0) r.fail(path + ".dofs", "a non-root segment needs 1 to 3 DOFs");
 
     const Json& shapes = r.member(js, "shapes", path);
-    if (!shapes.is_array() || shapes.empty()) r.fail(path + ".shapes", "expected at least one shape");
+    if (!shapes.is_array() || shapes.empty())
+      r.fail(path + ".shapes", "expected at least one shape");
     for (size_t k = 0; k < shapes.size(); ++k)
-      seg.shapes.push_back(parse_shape(r, shapes[k], path + ".shapes[" + std::to_string(k) + "]", s));
+      seg.shapes.push_back(
+          parse_shape(r, shapes[k], path + ".shapes[" + std::to_string(k) + "]", s));
     const Json& cap = r.member(js, "capsule", path);
     seg.capsule.p0 = r.vec3(cap, "p0", path + ".capsule") * s;
     seg.capsule.p1 = r.vec3(cap, "p1", path + ".capsule") * s;
@@ -221,7 +226,8 @@ Model parse_model_json(const std::string& text, const std::string& source, doubl
     const LimbId id = static_cast<LimbId>(li);
     const std::string path = std::string("limbs.") + limb_name(id);
     const Json& l = r.member(limbs, limb_name(id), "limbs");
-    if (!l.is_array() || l.size() != 3 || !l[0].is_string() || !l[1].is_string() || !l[2].is_string())
+    if (!l.is_array() || l.size() != 3 || !l[0].is_string() || !l[1].is_string() ||
+        !l[2].is_string())
       r.fail(path, "expected [upper, lower, end] segment names");
     Limb& limb = m.limbs[li];
     limb.id = id;
@@ -273,10 +279,7 @@ Model load_model_file(const std::string& path, double height, double mass) {
   return parse_model_json(ss.str(), path, height, mass);
 }
 
-std::string default_model_path() {
-  if (const char* d = std::getenv("KINEDYN_DATA")) return std::string(d) + "/models/humanoid.json";
-  return std::string(KINEDYN_DATA_DIR) + "/models/humanoid.json";
-}
+std::string default_model_path() { return data_dir() + "/models/humanoid.json"; }
 
 Model default_humanoid(double height, double mass) {
   return load_model_file(default_model_path(), height, mass);

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/common/data_dir.hpp"
 #include "core/common/json_util.hpp"
 #include "core/motion/bvh.hpp"
 #include "core/motion/deepmimic.hpp"
@@ -130,9 +131,7 @@ std::string deepmimic_character_path(const std::string& motion_path, const std::
   if (!given.empty()) return given;
   const fs::path beside = fs::path(motion_path).parent_path() / "humanoid3d_character.txt";
   if (fs::exists(beside)) return beside.string();
-  const char* data = std::getenv("KINEDYN_DATA");
-  return (data ? std::string(data) : std::string(KINEDYN_DATA_DIR)) +
-         "/mocap/deepmimic/humanoid3d_character.txt";
+  return data_dir() + "/mocap/deepmimic/humanoid3d_character.txt";
 }
 
 ImportResult import_clip(const std::string& path, const ImportOptions& o) {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/common/data_dir.hpp"
 #include "core/common/json_util.hpp"
 
 namespace kinedyn {
@@ -99,10 +100,7 @@ RetargetMap load_retarget_map_file(const std::string& path) {
   return parse_retarget_map(ss.str(), path);
 }
 
-std::string retarget_map_dir() {
-  if (const char* d = std::getenv("KINEDYN_DATA")) return std::string(d) + "/retarget";
-  return std::string(KINEDYN_DATA_DIR) + "/retarget";
-}
+std::string retarget_map_dir() { return data_dir() + "/retarget"; }
 
 std::vector<std::string> shipped_map_names() {
   return {"cmu", "cmu-3dsmax", "daz", "games105", "deepmimic"};
