@@ -109,8 +109,11 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
                  w2 = model.inv_mass[tri[2]];
     if (w0 + w1 + w2 == 0.0) continue;
     const Vec3 &a = s.x[tri[0]], &b = s.x[tri[1]], &e = s.x[tri[2]];
-    // The face's box, recomputed only when a correction below has moved its corners.
+    // The face's box, and its bounding sphere (centroid, radius) once a capsule's box
+    // overlaps it: both recomputed only when a correction below has moved its corners.
     Vec3 lo = glm::min(a, glm::min(b, e)), hi = glm::max(a, glm::max(b, e));
+    Vec3 centroid(0.0);
+    double rho = -1.0;  // < 0: not computed yet
     for (int k = 0; k < ws.candidate_count; ++k) {
       const Vec3 &clo = ws.candidate_lo[k], &chi = ws.candidate_hi[k];
       if (clo.x > hi.x || chi.x < lo.x || clo.y > hi.y || chi.y < lo.y || clo.z > hi.z ||
@@ -119,13 +122,15 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
       const int c = ws.candidates[k];
       const BodyCapsule& cap = ws.capsules[c];
       // Bounding-sphere reject before the exact segment–triangle query.
-      const Vec3 centroid = (a + b + e) * (1.0 / 3.0);
-      const double rho2 =
-          std::max({glm::dot(a - centroid, a - centroid), glm::dot(b - centroid, b - centroid),
-                    glm::dot(e - centroid, e - centroid)});
+      if (rho < 0.0) {
+        centroid = (a + b + e) * (1.0 / 3.0);
+        rho = std::sqrt(
+            std::max({glm::dot(a - centroid, a - centroid), glm::dot(b - centroid, b - centroid),
+                      glm::dot(e - centroid, e - centroid)}));
+      }
       const double tc = closest_on_segment(cap.p0, cap.p1, centroid);
       const Vec3 dc = centroid - (cap.p0 + (cap.p1 - cap.p0) * tc);
-      const double reach_c = cap.radius + std::sqrt(rho2);
+      const double reach_c = cap.radius + rho;
       if (glm::dot(dc, dc) >= reach_c * reach_c) continue;
       const double band = cap.radius + st.collision_margin + st.contact_distance;
       // Exact reject before the segment–triangle query: both axis ends on one side of the
@@ -169,6 +174,7 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
       if (push > 0.0) {
         ++corrections;
         lo = glm::min(a, glm::min(b, e)), hi = glm::max(a, glm::max(b, e));
+        rho = -1.0;
       }
     }
   }

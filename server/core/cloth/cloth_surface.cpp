@@ -143,8 +143,8 @@ void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
     const std::vector<Vec3>& n = ws.controlled_normal;
     for (int e = 0; e < m.edge_count(); ++e) {
       const ClothEdge& edge = m.edges[e];
-      ws.edge[e] = control_edge_length(x[edge.v[0]], n[edge.v[0]], x[edge.v[1]], n[edge.v[1]],
-                                       edge.rest_length, st.edge);
+      control_edge_length(x[edge.v[0]], n[edge.v[0]], x[edge.v[1]], n[edge.v[1]], edge.rest_length,
+                          st.edge, ws.edge[e]);
     }
     for (int e = 0; e < m.edge_count(); ++e) {
       out.positions[layout.edge_sample[e]] = ws.edge[e].midpoint;

@@ -7,10 +7,7 @@ ClothWorkspace::ClothWorkspace(const ClothModel& model, int capsule_count) {
   for (auto* v : {&x0, &v0, &xt, &vt, &acc, &sum_dx, &sum_dv, &force}) v->assign(n, Vec3(0.0));
   vertex_active.assign(n, 1);
   stretch.edges.reserve(model.edges.size());  // rebuilt in place, without allocating
-  face_cross.assign(model.face_count(), Vec3(0.0));
-  face_cross_length.assign(model.face_count(), 0.0);
-  face_inv_length.assign(model.face_count(), 0.0);
-  face_scaled_cross.assign(model.face_count(), Vec3(0.0));
+  face_cross.assign(model.face_count(), FaceCross{});
   pin_begin.assign(model.attachments.size(), Vec3(0.0));
   pin_end.assign(model.attachments.size(), Vec3(0.0));
   reserve_capsules(capsule_count);

@@ -27,10 +27,15 @@ struct ClothWorkspace {
   // Integrator stages (RK4 uses all of them, Euler only acc).
   std::vector<Vec3> x0, v0, xt, vt, acc, sum_dx, sum_dv;
   std::vector<Vec3> force;
-  std::vector<Vec3> face_cross;  // per face: (x1 - x0) × (x2 - x0), twice the area normal
-  std::vector<double> face_cross_length;
-  std::vector<double> face_inv_length;  // 1 / |cross|, shared by the face's bent edges
-  std::vector<Vec3> face_scaled_cross;  // cross / |cross|² (Bridson's N / |N|²)
+  // Per face, what the air drag and the bending of its edges share (one record per face:
+  // the bending of an edge reads both of its faces').
+  struct FaceCross {
+    Vec3 cross{0.0};          // (x1 - x0) × (x2 - x0), twice the area normal
+    double length = 0.0;      // |cross|
+    double inv_length = 0.0;  // 1 / |cross|
+    Vec3 scaled{0.0};         // cross / |cross|² (Bridson's N / |N|²)
+  };
+  std::vector<FaceCross> face_cross;
 };
 
 }  // namespace kinedyn

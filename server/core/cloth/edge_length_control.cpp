@@ -25,26 +25,42 @@ void halves_speeds(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& n
   }
 }
 
+/// How those speeds change with eq. 4.5's h (d/dh of halves_speeds at m = p + h n, n unit):
+/// with p' = p + h n, pn_edge_control(pa, na, p') moves by g_a = (n - (n·na) na) / 3 (p'
+/// projected on corner a's fixed tangent plane), pn_edge_control(p', n, pa) by
+/// (2 n + (n·n) n) / 3 = n, p' itself by n, the corners not at all; so the differences of
+/// the first half's control points move by (g_a, n - g_a, 0), the second half's by
+/// (0, g_b - n, -g_b).
+void halves_speed_rates(const Vec3& na, const Vec3& nb, const Vec3& n, std::array<Vec3, 8>& out) {
+  const Vec3 ga = (n - glm::dot(n, na) * na) * (1.0 / 3.0);
+  const Vec3 gb = (n - glm::dot(n, nb) * nb) * (1.0 / 3.0);
+  const Vec3 a1 = n - ga, b1 = gb - n;
+  for (int q = 0; q < 4; ++q) {
+    const double t = kPnLengthNode[q], s = 1.0 - t;
+    out[q] = ga * (s * s) + a1 * (2.0 * s * t);
+    out[4 + q] = b1 * (2.0 * s * t) - gb * (t * t);
+  }
+}
+
 /// The length of the two halves as a function of eq. 4.5's h.  Every control point of the
 /// halves is affine in the midpoint p' = p + h n (the edge control points project along
-/// fixed corner normals), so each quadrature node's speed is a + h b, and its weighted
-/// norm w |a + h b| = sqrt(w² (a·a + 2 h a·b + h² b·b)): built once per edge, a length
-/// costs eight square roots instead of rebuilding four control points and curves.  (Where
-/// a speed nearly vanishes the expanded square loses digits, but only to ~1e-8 of the
-/// speed: far inside the control's 0.5 % tolerance.)
+/// fixed corner normals), so each quadrature node's speed is a + h b (a from halves_speeds,
+/// b from halves_speed_rates), and its weighted norm w |a + h b| = sqrt(w² (a·a + 2 h a·b +
+/// h² b·b)): built once per edge, a length costs eight square roots instead of rebuilding
+/// four control points and curves.  (Where a speed nearly vanishes the expanded square
+/// loses digits, but only to ~1e-8 of the speed: far inside the control's 0.5 % tolerance.)
 class HalvesLength {
  public:
   HalvesLength(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb, const Vec3& base,
                const Vec3& n) {
     std::array<Vec3, 8> a, b;
     halves_speeds(pa, na, pb, nb, base, n, a);
-    halves_speeds(pa, na, pb, nb, base + n, n, b);
+    halves_speed_rates(na, nb, n, b);
     for (int q = 0; q < 8; ++q) {
       const double w2 = kPnLengthWeight[q & 3] * kPnLengthWeight[q & 3];
-      const Vec3 d = b[q] - a[q];
       aa_[q] = w2 * glm::dot(a[q], a[q]);
-      ab_[q] = 2.0 * w2 * glm::dot(a[q], d);
-      bb_[q] = w2 * glm::dot(d, d);
+      ab_[q] = 2.0 * w2 * glm::dot(a[q], b[q]);
+      bb_[q] = w2 * glm::dot(b[q], b[q]);
     }
   }
 
@@ -71,17 +87,18 @@ double polyline(const PnCurve& c, int segments) {
 
 }  // namespace
 
-EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,
-                                double rest, const EdgeControlSettings& st) {
+void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,
+                         double rest, const EdgeControlSettings& st, EdgeControl& r) {
   const PnCurve curve = pn_edge_curve(pa, na, pb, nb);
-  EdgeControl r;
+  r.h = 0.0;
+  r.shortened = false;
   // The curve's midpoint and its normal there (curve_point / curve_normal at t = 1/2).
   r.base = r.midpoint = (curve.c[0] + curve.c[3] + 3.0 * (curve.c[1] + curve.c[2])) * 0.125;
   const Vec3 nm = curve.na + curve.nm + curve.nb;
   const double nm_len = glm::length(nm);
   r.normal = nm_len > 0.0 ? nm * (1.0 / nm_len) : curve.na;
   r.curve_length = r.controlled_length = curve_length(curve);
-  if (r.curve_length >= rest) return r;
+  if (r.curve_length >= rest) return;
   r.shortened = true;
 
   const HalvesLength length_at(pa, na, pb, nb, r.base, r.normal);
@@ -89,7 +106,7 @@ EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, 
   double lo = 0.0, len_lo = length_at(0.0);
   if (len_lo >= rest - tol) {  // splitting alone already restores the length
     r.controlled_length = len_lo;
-    return r;
+    return;
   }
   // Eq. 4.6's initial guess; doubled until it brackets the rest length (a tent of height
   // L/2 over a vanishing chord is the longest any half-curve pair needs to be).
@@ -127,6 +144,12 @@ EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, 
   r.h = h;
   r.midpoint = r.base + r.normal * h;
   r.controlled_length = len;
+}
+
+EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,
+                                double rest, const EdgeControlSettings& st) {
+  EdgeControl r;
+  control_edge_length(pa, na, pb, nb, rest, st, r);
   return r;
 }
 

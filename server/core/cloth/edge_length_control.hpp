@@ -30,6 +30,10 @@ struct EdgeControl {
 /// Controls one edge between (pa, na) and (pb, nb) with rest length `rest`.
 EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,
                                 double rest, const EdgeControlSettings& settings);
+/// The same, into `out` (every field written): the smoothing's per-edge entry, without a
+/// temporary to copy.
+void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,
+                         double rest, const EdgeControlSettings& settings, EdgeControl& out);
 
 /// The length of the two halves pa → p' → pb measured as polylines of `segments` chords
 /// each: an independent check of the quadrature the control uses.

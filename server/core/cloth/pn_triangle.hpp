@@ -97,8 +97,20 @@ struct PnBorderSums {
   Vec3 nm{0.0};
 };
 inline PnBorderSums pn_border_sums(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb) {
-  return {pn_edge_control(pa, na, pb) + pn_edge_control(pb, nb, pa),
-          pn_edge_normal(pa, na, pb, nb)};
+  // The two edge control points (pn_edge_control) summed: with d = pb - pa,
+  // (2 pa + pb - (d·na) na + 2 pb + pa + (d·nb) nb) / 3 = pa + pb - ((d·na) na - (d·nb) nb) / 3.
+  // The mid-edge normal (pn_edge_normal) reflects na + nb across the plane normal to d, and
+  // d·(na + nb) is the sum of the same two projections.
+  const Vec3 d = pb - pa;
+  const double da = glm::dot(d, na), db = glm::dot(d, nb);
+  PnBorderSums s;
+  s.inner = pa + pb - (na * da - nb * db) * (1.0 / 3.0);
+  const double d2 = glm::dot(d, d);
+  Vec3 h = na + nb;
+  if (d2 > 0.0) h -= d * (2.0 * (da + db) / d2);
+  const double l2 = glm::dot(h, h);
+  s.nm = l2 > 1e-24 ? h * (1.0 / std::sqrt(l2)) : na;
+  return s;
 }
 
 /// A border curve as one patch sees it: `forward` when it runs from the patch's earlier
