@@ -11,6 +11,7 @@ import argparse
 import gzip
 import json
 import math
+import os
 import pathlib
 import re
 import subprocess
@@ -37,6 +38,9 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=10)
     ap.add_argument("--shot", default=None)
     ap.add_argument("--action", default="", help="an action every character plays (default: none)")
+    ap.add_argument("--cloth-encoding", default="quantized", choices=("quantized", "full"),
+                    help="what the relay asks the server for (kinedyn view --cloth-encoding)")
+    ap.add_argument("--ghost", action="store_true", help="the target motion ghost on")
     args = ap.parse_args()
     skirts = args.characters if args.skirts < 0 else args.skirts
     with LocalServer("--max-request-rate", 100000, "--max-request-burst", 100000) as server:
@@ -52,7 +56,7 @@ def main() -> int:
                     c.request_action(i, args.action, "BLEND", "IMMEDIATE")
             view = subprocess.Popen(
                 [sys.executable, "-m", "kinedyn", "view", "--server", server.address, "--world", str(world),
-                 "--listen", "127.0.0.1:0"],
+                 "--listen", "127.0.0.1:0", "--cloth-encoding", args.cloth_encoding],
                 stdout=subprocess.PIPE, text=True,
             )  # fmt: skip
             try:
@@ -60,7 +64,9 @@ def main() -> int:
                 cmd = ["node", "tests/measure.mjs", url, str(args.seconds)]
                 if args.shot:
                     cmd.append(str(pathlib.Path(args.shot).resolve()))
-                out = subprocess.run(cmd, cwd=WEB, capture_output=True, text=True, timeout=120 + args.seconds)
+                env = {**os.environ, **({"GHOST": "1"} if args.ghost else {})}
+                out = subprocess.run(cmd, cwd=WEB, capture_output=True, text=True, timeout=120 + args.seconds,
+                                     env=env)  # fmt: skip
                 if out.returncode != 0:
                     print(out.stderr, file=sys.stderr)
                     return 1
@@ -71,7 +77,9 @@ def main() -> int:
                 view.wait(timeout=10)
     result["server_tick_ms"] = {"p50": stats.tick_time.p50_ms, "p99": stats.tick_time.p99_ms}
     result["page_weight"] = page_weight()
-    result["requested"] = {"characters": args.characters, "skirts": skirts}
+    result["requested"] = {"characters": args.characters, "skirts": skirts, "cloth_encoding": args.cloth_encoding,
+                           "ghost": args.ghost}  # fmt: skip
+    result["load_average"] = os.getloadavg()
     print(json.dumps(result, indent=1))
     return 0
 

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "core/synth/action.hpp"
+#include "net/cloth_encoding.hpp"
 #include "net/pose_encoding.hpp"
 
 namespace kinedyn::net {
@@ -207,8 +208,22 @@ void FrameEncoder::add_garments(const world::World& world) {
     const std::vector<Vec3>& nrm =
         coarse ? cloth.smoothing_workspace.average_normal : cloth.surface.normals;
     g->set_vertex_count(static_cast<std::uint32_t>(x.size()));
-    put_vec3s(g->mutable_positions(), x, floats_);
-    put_vec3s(g->mutable_normals(), nrm, floats_);
+    if (kind_.cloth_encoding == v1::CLOTH_ENCODING_QUANTIZED) {
+      g->set_encoding(v1::CLOTH_ENCODING_QUANTIZED);
+      Vec3 lo, hi;
+      bounding_box(x, lo, hi);
+      set_vec3(g->mutable_box_min(), lo);
+      set_vec3(g->mutable_box_max(), hi);
+      std::string* qp = g->mutable_quantized_positions();
+      qp->resize(6 * x.size());
+      write_box_quantized(x, lo, hi, reinterpret_cast<unsigned char*>(qp->data()));
+      std::string* qn = g->mutable_quantized_normals();
+      qn->resize(2 * nrm.size());
+      write_oct_normals(nrm, reinterpret_cast<unsigned char*>(qn->data()));
+    } else {
+      put_vec3s(g->mutable_positions(), x, floats_);
+      put_vec3s(g->mutable_normals(), nrm, floats_);
+    }
     auto it = std::lower_bound(topology_sent_.begin(), topology_sent_.end(), c->id,
                                [](const std::pair<world::CharacterId, std::uint64_t>& e,
                                   world::CharacterId id) { return e.first < id; });
@@ -237,6 +252,48 @@ void FrameEncoder::add_garments(const world::World& world) {
   }
 }
 
+void FrameEncoder::add_targets(const world::World& world) {
+  if (!kind_.target || kind_.encoding == v1::POSE_ENCODING_NONE) return;
+  const bool quantized = kind_.encoding == v1::POSE_ENCODING_QUANTIZED;
+  const double bound = world.settings().half_extent;
+  // As add_poses: one block per model in order of first appearance, ids ascending inside.
+  cursors_.clear();
+  for (const Character* c : selected_) {
+    const Model* model = c->model.get();
+    BlockCursor* cur = nullptr;
+    for (auto& k : cursors_)
+      if (k.model == model) cur = &k;
+    if (!cur) {
+      v1::PoseBlock* block = frame_.add_targets();
+      block->set_model(model->name);
+      block->set_segment_count(model->segment_count());
+      block->set_encoding(kind_.encoding);
+      if (quantized) block->set_position_bound(bound);
+      cursors_.push_back({model, block, 0, false});
+      cur = &cursors_.back();
+    }
+    world::TargetPoseWorkspace* ws = nullptr;
+    for (auto& w : target_ws_)
+      if (w.first == model) ws = &w.second;
+    if (!ws) ws = &target_ws_.emplace_back(model, world::TargetPoseWorkspace{}).second;
+    Vec3 root;
+    world::target_pose(*c, *ws, root, target_rotation_);
+    cur->block->add_character_id_deltas(cur->any ? c->id - cur->last_id : c->id);
+    cur->last_id = c->id;
+    cur->any = true;
+    const int segs = model->segment_count();
+    const std::size_t rec = quantized ? quantized_pose_bytes(segs) : full_pose_bytes(segs);
+    std::string* data = cur->block->mutable_data();
+    const std::size_t at = data->size();
+    data->resize(at + rec);
+    auto* out = reinterpret_cast<unsigned char*>(data->data() + at);
+    if (quantized)
+      write_quantized_pose(root, target_rotation_.data(), segs, bound, out);
+    else
+      write_full_pose(root, target_rotation_.data(), segs, out);
+  }
+}
+
 void FrameEncoder::encode(const world::World& world, std::string& out) {
   frame_.Clear();
   frame_.set_world_id(world.id());
@@ -254,6 +311,7 @@ void FrameEncoder::encode(const world::World& world, std::string& out) {
   add_events(world);
   add_diagnostics();
   add_garments(world);
+  add_targets(world);
   frame_.SerializeToString(&out);
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/world/target_pose.hpp"
 #include "core/world/world.hpp"
 #include "kinedyn/v1/frames.pb.h"
 #include "net/subscription.hpp"
@@ -27,6 +28,7 @@ class FrameEncoder {
   void add_events(const world::World& world);
   void add_diagnostics();
   void add_garments(const world::World& world);
+  void add_targets(const world::World& world);
 
   SubscriptionKind kind_;
   v1::Frame frame_;
@@ -42,6 +44,9 @@ class FrameEncoder {
   // sent when it changes, and once a second).
   std::vector<std::pair<world::CharacterId, std::uint64_t>> topology_sent_;
   std::vector<float> floats_;  // scratch for packing
+  // The target motion's sample scratch per body model, and the target pose (Frame.targets).
+  std::vector<std::pair<const Model*, world::TargetPoseWorkspace>> target_ws_;
+  std::vector<Quat> target_rotation_;
 };
 
 /// The wire EventKind of a core event kind.

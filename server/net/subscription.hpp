@@ -16,20 +16,22 @@ struct SubscriptionKind {
   v1::ClothDetail cloth = v1::CLOTH_DETAIL_NONE;
   bool diagnostics = false;
   std::vector<world::CharacterId> characters;  // ascending, unique; empty: all
+  bool target = false;                         // the target motion too (Frame.targets)
+  v1::ClothEncoding cloth_encoding = v1::CLOTH_ENCODING_FULL;
 
   bool includes(world::CharacterId id) const;
   bool operator<(const SubscriptionKind& o) const {
-    return std::tie(encoding, cloth, diagnostics, characters) <
-           std::tie(o.encoding, o.cloth, o.diagnostics, o.characters);
+    return std::tie(encoding, cloth, diagnostics, characters, target, cloth_encoding) <
+           std::tie(o.encoding, o.cloth, o.diagnostics, o.characters, o.target, o.cloth_encoding);
   }
   bool operator==(const SubscriptionKind& o) const {
-    return std::tie(encoding, cloth, diagnostics, characters) ==
-           std::tie(o.encoding, o.cloth, o.diagnostics, o.characters);
+    return std::tie(encoding, cloth, diagnostics, characters, target, cloth_encoding) ==
+           std::tie(o.encoding, o.cloth, o.diagnostics, o.characters, o.target, o.cloth_encoding);
   }
 };
 
-/// Checks the enums (INVALID_ARGUMENT naming `field`.pose_encoding / .cloth) and normalises the
-/// character list.  Whether the characters exist is the caller's check.
+/// Checks the enums (INVALID_ARGUMENT naming `field`.pose_encoding / .cloth / .cloth_encoding) and
+/// normalises the character list.  Whether the characters exist is the caller's check.
 grpc::Status parse_subscription(const v1::Subscription& in, const char* field,
                                 SubscriptionKind& out);
 

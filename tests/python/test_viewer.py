@@ -129,6 +129,16 @@ def test_the_pages_snapshot_interpolation():
     assert "# pass 5" in r.stdout and "# fail 0" in r.stdout
 
 
+@pytest.mark.skipif(shutil.which("node") is None, reason="node is absent")
+def test_the_pages_cloth_decoding():
+    """clients/web/tests/wire.test.mjs: octahedral normals within 1°, box-quantized positions."""
+    r = subprocess.run(
+        ["node", "--test", "tests/wire.test.mjs"], cwd=WEB, capture_output=True, text=True, timeout=60
+    )
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    assert "# pass 2" in r.stdout and "# fail 0" in r.stdout
+
+
 def test_unknown_view_options_are_clear_errors(server, tmp_path):
     r = subprocess.run(
         [sys.executable, "-m", "kinedyn", "view", "--server", server.address, "--world", "999999",
@@ -210,6 +220,10 @@ def test_one_subscription_fans_out_to_every_tab_and_ends_with_the_last(viewer):
             seg = np.frombuffer(blob, dtype="<f4", count=18 * 7, offset=ch["seg"]).reshape(18, 7)
             np.testing.assert_allclose(seg[0, [0, 2]], [1, 2], atol=0.05)  # the pelvis over (1, 2)
             np.testing.assert_allclose(np.linalg.norm(seg[:, 3:], axis=1), 1, atol=1e-5)
+            # The target (input) motion's segments too: standing still, where the figure is.
+            tgt = np.frombuffer(blob, dtype="<f4", count=18 * 7, offset=ch["target"]).reshape(18, 7)
+            np.testing.assert_allclose(tgt[0, [0, 2]], [1, 2], atol=0.05)
+            np.testing.assert_allclose(np.linalg.norm(tgt[:, 3:], axis=1), 1, atol=1e-5)
             assert subscribers(owner, v.world) == 1
             # A push on our character: acknowledged with the tick, then an event in the stream.
             await a.send(json.dumps({"op": "push", "id": 8, "character": cid, "segment": "chest",
@@ -239,6 +253,45 @@ def test_one_subscription_fans_out_to_every_tab_and_ends_with_the_last(viewer):
 
     asyncio.run(tabs())
     wait_for(lambda: subscribers(owner, v.world) == 0, what="the relay to end its subscription")
+
+
+def test_the_relay_forwards_the_servers_quantized_cloth(viewer):
+    """Skirts reach the page as the server quantized them (8 bytes a vertex: uint16 positions in
+    the garment's box, int8 octahedral normals), decoded here as the page decodes them."""
+    from websockets.asyncio.client import connect as ws_connect
+
+    from kinedyn.client.frames import oct_decode
+
+    v, owner = viewer
+    cid = owner.spawn(v.world, (-2, 0, 1), garment="skirt").character_id
+
+    async def one_tab():
+        async with ws_connect(f"ws://127.0.0.1:{v.port}/ws", max_size=1 << 24) as ws:
+            end = time.monotonic() + 15
+            while time.monotonic() < end:
+                m = await asyncio.wait_for(ws.recv(), 5)
+                if isinstance(m, str):
+                    continue
+                header, blob = unpack(m)
+                g = next((g for g in header["garments"] if g["id"] == cid), None)
+                if g is not None and header["tick"] > 5:
+                    return header, blob, g
+            raise AssertionError("no skirt in the relay's frames")
+
+    header, blob, g = asyncio.run(one_tab())
+    assert "pos" not in g and "nrm" not in g
+    n = g["n"]
+    box = np.array(g["box"])
+    q = np.frombuffer(blob, dtype="<u2", count=3 * n, offset=g["qpos"]).reshape(n, 3)
+    pos = box[:3] + (box[3:] - box[:3]) * q / 65535.0
+    assert n > 100 and np.all(pos >= box[:3] - 1e-9) and np.all(pos <= box[3:] + 1e-9)
+    np.testing.assert_allclose(pos.min(axis=0), box[:3], atol=1e-9)  # the box is the skirt's own
+    assert (
+        abs(pos[:, 0].mean() + 2) < 0.3 and abs(pos[:, 2].mean() - 1) < 0.3 and 0.2 < pos[:, 1].mean() < 1.2
+    )
+    nrm = oct_decode(np.frombuffer(blob, dtype=np.int8, count=2 * n, offset=g["qnrm"]).reshape(n, 2))
+    np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1, atol=1e-9)
+    owner.despawn(cid)
 
 
 def browser_missing() -> str | None:
@@ -288,6 +341,11 @@ def test_the_page_draws_pushes_and_requests_in_a_real_browser(viewer, tmp_path):
     reasons = [reason for accepted, reason in rejected["replies"] if not accepted]
     assert rejected["text"].startswith("rejected: ") and len(rejected["text"]) > len("rejected: ")
     assert rejected["text"].removeprefix("rejected: ") in reasons or "queue" in rejected["text"], rejected
+    # The target motion ghost: the toggle turns it on, it is drawn from the stream's targets
+    # (one instance per segment of the character) and covers pixels.
+    ghost = out["ghost"]
+    assert ghost["overlay"] and ghost["has_target"] and ghost["instances"] >= 18, ghost
+    assert ghost["changed"] > 500, ghost
     page = out["page"]
     assert page["frames"] > 30 and page["rendered"] > 30
     assert page["stats"]["subscribers"] >= 1 and page["stats"]["relay"]["tabs"] == 1

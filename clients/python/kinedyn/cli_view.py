@@ -36,7 +36,7 @@ def run_view(args) -> int:
     client = connect(args.server, secret=secret, name="kinedyn-view")
     try:
         world = choose_world(client, args.world)
-        relay = Relay(client, world, static)
+        relay = Relay(client, world, static, cloth_encoding=args.cloth_encoding.upper())
 
         def ready(h, p):
             shown = f"[{h}]" if ":" in h else h
@@ -62,4 +62,8 @@ def register(sub) -> None:
     )
     p.add_argument("--static", default=None, help="the built page (default clients/web/dist)")
     p.add_argument("--secret-file", default=None, help="the server's --auth-secret-file contents")
+    p.add_argument(
+        "--cloth-encoding", choices=("quantized", "full"), default="quantized",
+        help="garment vertices as the server quantizes them (8 bytes a vertex, the default) or full float32",
+    )  # fmt: skip
     p.set_defaults(func=run_view)

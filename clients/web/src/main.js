@@ -1,7 +1,7 @@
 // kinedyn live viewer: the relay's frames drawn with three.js, commands sent back over the same
 // WebSocket (see clients/python/kinedyn/viewer/relay.py).
 import * as THREE from 'three';
-import { decodeFrame } from './wire.js';
+import { decodeFrame, garmentVertices } from './wire.js';
 import { SnapshotBuffer, blendSegments, lerpArray, DELAY_S } from './interp.js';
 import { Scene } from './scene.js';
 import { ui } from './ui.js';
@@ -17,6 +17,7 @@ const state = {
   fps: 0,
   arrivalMs: [], // relay → page handler, ms
   displayMs: [], // relay → on screen, ms (includes the fixed interpolation delay)
+  serverMs: [], // server's stream → on screen, ms (the same, plus the relay's decoding)
   events: [],
   replies: [],
   stats: null,
@@ -112,10 +113,12 @@ function onFrame(data) {
   for (const c of f.chars) {
     const s = scene.models[c.model].segments.length;
     c.segments = f.f32(c.seg, 7 * s).slice();
+    c.targetSegments = c.target !== undefined ? f.f32(c.target, 7 * s).slice() : null;
   }
   for (const g of f.garments) {
-    g.positions = f.f32(g.pos, 3 * g.n).slice();
-    g.normals = f.f32(g.nrm, 3 * g.n).slice();
+    const v = garmentVertices(data, f.base, g);
+    g.positions = v.positions;
+    g.normals = v.normals;
     const key = `${g.id}/${g.name}`;
     if (g.idx >= 0) state.triangles.set(key, { topo: g.topo, indices: f.u32(g.idx, 3 * g.ntri).slice() });
   }
@@ -132,6 +135,7 @@ function onFrame(data) {
 
 // ---- drawing -------------------------------------------------------------------------------
 const scratch = new Map();
+const scratchTarget = new Map();
 let fpsCount = 0, fpsSince = performance.now();
 
 function draw() {
@@ -150,6 +154,15 @@ function draw() {
       blendSegments(ca.segments, cb.segments, s.alpha, out);
       const fig = scene.figure(id, cb.model, state.owned.has(id));
       fig.place(out);
+      // The target (input) motion, interpolated the same way (the ghost overlay).
+      if (cb.targetSegments) {
+        let t = scratchTarget.get(id);
+        if (!t || t.length !== cb.targetSegments.length) scratchTarget.set(id, (t = new Float32Array(cb.targetSegments.length)));
+        blendSegments((ca.targetSegments && ca.targetSegments.length === t.length) ? ca.targetSegments : cb.targetSegments, cb.targetSegments, s.alpha, t);
+        fig.placeTarget(t);
+      } else {
+        fig.placeTarget(null);
+      }
     }
     const aG = new Map(s.a.garments.map((g) => [`${g.id}/${g.name}`, g]));
     for (const gb of s.b.garments) {
@@ -166,6 +179,11 @@ function draw() {
     scene.update(new Map(s.b.diag.map((d) => [d.id, d])));
     state.displayMs.push(nowMs - s.b.relay_ms); // the age of the newer frame on screen
     if (state.displayMs.length > 120) state.displayMs.shift();
+    // From the frame coming out of the server's stream (at the relay) to the screen.
+    if (s.b.recv_ms) {
+      state.serverMs.push(nowMs - s.b.recv_ms);
+      if (state.serverMs.length > 120) state.serverMs.shift();
+    }
     follow();
   }
   scene.render();

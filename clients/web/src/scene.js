@@ -59,9 +59,10 @@ export class Scene {
     this.scene.add(ground);
     this.characters = new Map(); // id → Figure
     this.garments = new Map(); // "id/name" → Garment
-    this.overlays = { stress: true, controls: true, balance: true, captions: true };
+    this.overlays = { stress: true, controls: true, balance: true, captions: true, ghost: false };
     this.models = {};
     this.bodies = new Map(); // model name → BodyBatch (one instanced mesh per segment)
+    this.ghosts = new Map(); // model name → BodyBatch of the target motion (translucent)
     this.arrows = new ArrowBatch(this.scene);
     this.balance = new BalanceBatch(this.scene);
     this.raycaster = new THREE.Raycaster();
@@ -121,6 +122,16 @@ export class Scene {
       if (!batch) this.bodies.set(name, (batch = new BodyBatch(this.scene, this.models[name])));
       batch.draw(figures, diagnostics, this.overlays);
     }
+    // The target (input) motion as a ghost: the same capsules, a little larger, translucent.
+    for (const [name, batch] of this.ghosts) if (!this.overlays.ghost || !byModel.has(name)) batch.draw([], diagnostics, this.overlays);
+    if (this.overlays.ghost) {
+      for (const [name, figures] of byModel) {
+        const withTarget = figures.filter((f) => f.target);
+        let batch = this.ghosts.get(name);
+        if (!batch) this.ghosts.set(name, (batch = new BodyBatch(this.scene, this.models[name], true)));
+        batch.draw(withTarget, diagnostics, this.overlays);
+      }
+    }
     this.arrows.draw(this.overlays.stress ? [...this.characters.values()] : [], diagnostics);
     this.balance.draw(this.overlays.balance ? [...this.characters.values()] : [], current);
   }
@@ -177,14 +188,19 @@ export class Figure {
     this.hue = (id * 0.137) % 1;
     this.owned = false;
     this.transforms = null;
+    this.target = null; // the target motion's segment transforms (same layout), or null
   }
 
   place(transforms) {
     this.transforms = transforms;
   }
 
-  matrix(segment, out = new THREE.Matrix4()) {
-    const t = this.transforms, o = 7 * segment;
+  placeTarget(transforms) {
+    this.target = transforms;
+  }
+
+  matrix(segment, out = new THREE.Matrix4(), t = this.transforms) {
+    const o = 7 * segment;
     return out.compose(
       _p.set(t[o], t[o + 1], t[o + 2]),
       _q.set(t[o + 3], t[o + 4], t[o + 5], t[o + 6]),
@@ -220,18 +236,24 @@ function grow(capacity, needed) {
 }
 
 // One instanced mesh per segment of a model: a draw call per segment for every character.
+// A ghost batch draws the figures' target motion instead: capsules GHOST_INFLATE larger (so the
+// shell shows over the body where they coincide), translucent, not written to the depth buffer.
+const GHOST_INFLATE = 0.012; // m
+const GHOST_COLOUR = 0x9fe8ff;
 class BodyBatch {
-  constructor(scene, model) {
+  constructor(scene, model, ghost = false) {
     this.scene = scene;
     this.model = model;
+    this.ghost = ghost;
     this.names = model.segments.map((s) => s.name);
     this.geometries = model.segments.map((seg) => {
       const p0 = new THREE.Vector3(...seg.p0), p1 = new THREE.Vector3(...seg.p1);
       const axis = p1.clone().sub(p0);
       const length = axis.length();
+      const radius = seg.radius + (ghost ? GHOST_INFLATE : 0);
       const g = length > 1e-6
-        ? new THREE.CapsuleGeometry(seg.radius, length, CAP_SEGMENTS, RADIAL_SEGMENTS)
-        : new THREE.SphereGeometry(seg.radius, RADIAL_SEGMENTS, 2 * CAP_SEGMENTS);
+        ? new THREE.CapsuleGeometry(radius, length, CAP_SEGMENTS, RADIAL_SEGMENTS)
+        : new THREE.SphereGeometry(radius, RADIAL_SEGMENTS, 2 * CAP_SEGMENTS);
       const place = new THREE.Matrix4().compose(
         p0.clone().add(p1).multiplyScalar(0.5),
         length > 1e-6 ? new THREE.Quaternion().setFromUnitVectors(UP, axis.normalize()) : new THREE.Quaternion(),
@@ -239,7 +261,9 @@ class BodyBatch {
       );
       return g.applyMatrix4(place);
     });
-    this.material = new THREE.MeshLambertMaterial();
+    this.material = ghost
+      ? new THREE.MeshLambertMaterial({ transparent: true, opacity: 0.35, depthWrite: false })
+      : new THREE.MeshLambertMaterial();
     this.capacity = 0;
     this.meshes = [];
     this.slots = [];
@@ -257,6 +281,7 @@ class BodyBatch {
       m.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
       m.setColorAt(0, _c.set(0xffffff));
       m.frustumCulled = false;
+      if (this.ghost) m.renderOrder = 1; // after the opaque bodies
       m.userData = { batch: this, segment: i };
       this.scene.add(m);
       return m;
@@ -268,6 +293,13 @@ class BodyBatch {
     this.slots = figures;
     const base = new THREE.Color();
     figures.forEach((f, k) => {
+      if (this.ghost) {
+        this.meshes.forEach((m, i) => {
+          m.setMatrixAt(k, f.matrix(i, _m, f.target));
+          m.setColorAt(k, _c.set(GHOST_COLOUR));
+        });
+        return;
+      }
       f.colour(base);
       const d = overlays.controls ? diagnostics.get(f.id) : null;
       const acting = {};

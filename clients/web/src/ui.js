@@ -167,6 +167,7 @@ export const ui = {
       ['frames received', state.frames],
       ['relay → page ms', fmt(mean(state.arrivalMs), 1)],
       ['relay → screen ms', fmt(mean(state.displayMs), 1)],
+      ['server → screen ms', fmt(mean(state.serverMs), 1)],
       ['interp. delay ms', (buffer && 1000 * 0.1).toFixed(0)],
       ['late renders', buffer ? buffer.starved : 0],
       ['kB / s', fmt(state.bytes / 1024 / Math.max(1, performance.now() / 1000), 1)],

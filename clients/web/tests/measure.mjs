@@ -22,6 +22,7 @@ try {
       s.controls.update();
     }, process.env.CAMERA.split(',').map(Number));
   }
+  if (process.env.GHOST === '1') await page.check('#overlay-ghost');
   await page.waitForTimeout(1000);
   const start = await page.evaluate(() => ({ r: window.kinedyn.state.rendered, f: window.kinedyn.state.frames,
     s: window.kinedyn.buffer.starved, t: performance.now(), b: window.kinedyn.state.bytes }));
@@ -33,6 +34,7 @@ try {
     return { r: s.rendered, f: s.frames, s: window.kinedyn.buffer.starved, t: performance.now(), b: s.bytes,
       arrival_p50: q(s.arrivalMs, 0.5), arrival_p99: q(s.arrivalMs, 0.99),
       display_p50: q(s.displayMs, 0.5), display_p99: q(s.displayMs, 0.99),
+      server_p50: q(s.serverMs, 0.5), server_p99: q(s.serverMs, 0.99),
       characters: window.kinedyn.scene.characters.size, garments: window.kinedyn.scene.garments.size,
       triangles: [...window.kinedyn.scene.garments.values()].reduce((n, g) => n + (g.geometry.index ? g.geometry.index.count / 3 : 0), 0) };
   });
@@ -51,6 +53,7 @@ try {
     seconds: dt, fps: (end.r - start.r) / dt, frames_per_s: (end.f - start.f) / dt,
     late_renders: end.s - start.s, kib_per_s: (end.b - start.b) / 1024 / dt,
     arrival_ms: { p50: end.arrival_p50, p99: end.arrival_p99 }, display_ms: { p50: end.display_p50, p99: end.display_p99 },
+    server_to_screen_ms: { p50: end.server_p50, p99: end.server_p99 },
     characters: end.characters, garments: end.garments, garment_triangles: end.triangles,
   }));
 } finally {

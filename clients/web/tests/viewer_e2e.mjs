@@ -114,7 +114,36 @@ try {
     text: await page.textContent(`${row} .reply`),
     replies: await page.evaluate(() => window.kinedyn.state.replies.filter((r) => r.op === 'act').map((r) => [r.accepted, r.reason])),
   });
-  await page.waitForTimeout(1000);
+  // The target (input) motion ghost: the overlay toggle, then the same frame rendered with and
+  // without the ghost's meshes; the pixels that differ are the ghost's.
+  await page.check('#overlay-ghost');
+  await page.waitForTimeout(400);
+  step('ghost', await page.evaluate((i) => {
+    const k = window.kinedyn;
+    const c = document.getElementById('view');
+    const grab = () => {
+      k.scene.render();
+      const g = document.createElement('canvas');
+      g.width = c.width; g.height = c.height;
+      const ctx = g.getContext('2d');
+      ctx.drawImage(c, 0, 0);
+      return ctx.getImageData(0, 0, g.width, g.height).data;
+    };
+    const meshes = [...k.scene.ghosts.values()].flatMap((b) => b.meshes);
+    const drawn = meshes.reduce((n, m) => n + m.count, 0);
+    const on = grab();
+    for (const m of meshes) m.visible = false;
+    const off = grab();
+    for (const m of meshes) m.visible = true;
+    let changed = 0;
+    for (let o = 0; o < on.length; o += 4) {
+      if (Math.abs(on[o] - off[o]) + Math.abs(on[o + 1] - off[o + 1]) + Math.abs(on[o + 2] - off[o + 2]) > 24) changed++;
+    }
+    const fig = k.scene.characters.get(i);
+    return { instances: drawn, changed, has_target: !!(fig && fig.target), overlay: k.scene.overlays.ghost };
+  }, id));
+  await page.uncheck('#overlay-ghost');
+  await page.waitForTimeout(600);
   step('page', await page.evaluate(() => {
     const s = window.kinedyn.state;
     const mean = (a) => a.reduce((x, y) => x + y, 0) / Math.max(1, a.length);

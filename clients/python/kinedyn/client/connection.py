@@ -131,6 +131,10 @@ def cloth_detail(value) -> int:
     return _enum(common_pb2.ClothDetail, "CLOTH_DETAIL_", value, "cloth")
 
 
+def garment_encoding(value) -> int:
+    return _enum(common_pb2.ClothEncoding, "CLOTH_ENCODING_", value, "cloth_encoding")
+
+
 def vec3(v: Vec, field: str = "vector") -> common_pb2.Vec3:
     v = list(v)
     if len(v) != 3:
@@ -516,15 +520,21 @@ class Client:
         diagnostics: bool = False,
         decode_poses: bool = True,
         timeout: float | None = None,
+        target: bool = False,
+        cloth_encoding: str | int = "FULL",
     ) -> FrameStream:
         """The world's frames, one per tick, as an iterator (FrameStream).  With reconnect on,
         the stream resubscribes after the server comes back if its world is still there (same
-        id and name) and raises WorldGoneError if not."""
+        id and name) and raises WorldGoneError if not.  `target`: each character's target
+        (input) motion too (Frame.targets); `cloth_encoding` "QUANTIZED": compact garment
+        vertices (decoded into the same arrays)."""
         sub = frames_pb2.Subscription(
             character_ids=list(characters),
             pose_encoding=pose_encoding(encoding),
             cloth=cloth_detail(cloth),
             diagnostics=diagnostics,
+            target=target,
+            cloth_encoding=garment_encoding(cloth_encoding),
         )
         req = frames_pb2.StreamFramesRequest(world_id=world_id, subscription=sub)
         if self.reconnect_policy is None:
@@ -545,6 +555,8 @@ class Client:
         cloth="NONE",
         diagnostics: bool = False,
         max_frames: int = 64,
+        target: bool = False,
+        cloth_encoding: str | int = "FULL",
     ):
         """A Play stream on `world_id`: commands and frames on one bidirectional call (PlaySession)."""
         from kinedyn.client.play import PlaySession
@@ -554,6 +566,8 @@ class Client:
             pose_encoding=pose_encoding(encoding),
             cloth=cloth_detail(cloth),
             diagnostics=diagnostics,
+            target=target,
+            cloth_encoding=garment_encoding(cloth_encoding),
         )
         return PlaySession(self, world_id, sub, max_frames=max_frames)
 

@@ -123,6 +123,8 @@ class Frame:
     frames_dropped_total: int
     nbytes: int  # the serialized frame's size
     raw: bytes = dataclasses.field(repr=False, default=b"")  # the frame as received
+    # With target=True: model name → Poses of the characters' target (input) motion (2.4).
+    targets: dict = dataclasses.field(default_factory=dict)
 
     def pose_of(self, character_id: int):
         """(root position (3,), rotations (S, 4)) of one character; KeyError if absent."""
@@ -132,6 +134,15 @@ class Frame:
                 return p.positions[i], p.rotations[i]
         raise KeyError(f"character {character_id} is not in frame {self.tick}")
 
+    def target_of(self, character_id: int):
+        """(root position (3,), rotations (S, 4)) of a character's target motion; KeyError if
+        absent (subscribe with target=True)."""
+        for p in self.targets.values():
+            if character_id in p.ids:
+                i = p.index_of(character_id)
+                return p.positions[i], p.rotations[i]
+        raise KeyError(f"no target of character {character_id} in frame {self.tick}")
+
     @property
     def character_count(self) -> int:
         return sum(len(p) for p in self.poses.values())
@@ -140,6 +151,34 @@ class Frame:
 def _floats(b: bytes, width: int = 1) -> np.ndarray:
     a = np.frombuffer(b, dtype="<f4").astype(np.float64)
     return a.reshape(-1, width) if width > 1 else a
+
+
+CLOTH_ENCODING_QUANTIZED = 1  # common.proto ClothEncoding
+
+
+def oct_decode(uv: np.ndarray) -> np.ndarray:
+    """(..., 2) int8 octahedral normals (frames.proto, GarmentFrame.quantized_normals) → (..., 3)
+    unit vectors."""
+    a = np.asarray(uv, dtype=np.float64) / 127.0
+    u, v = a[..., 0], a[..., 1]
+    z = 1.0 - np.abs(u) - np.abs(v)
+    low = z < 0
+    su, sv = np.where(u < 0, -1.0, 1.0), np.where(v < 0, -1.0, 1.0)
+    u, v = np.where(low, (1.0 - np.abs(a[..., 1])) * su, u), np.where(low, (1.0 - np.abs(a[..., 0])) * sv, v)
+    n = np.stack([u, v, z], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def garment_vertices(g) -> tuple[np.ndarray, np.ndarray]:
+    """A GarmentFrame's (V, 3) positions and normals, from the full floats or the quantized
+    encoding (uint16 in the box, octahedral int8 normals)."""
+    if g.encoding != CLOTH_ENCODING_QUANTIZED:
+        return _floats(g.positions, 3), _floats(g.normals, 3)
+    lo = np.array([g.box_min.x, g.box_min.y, g.box_min.z])
+    hi = np.array([g.box_max.x, g.box_max.y, g.box_max.z])
+    q = np.frombuffer(g.quantized_positions, dtype="<u2").reshape(-1, 3).astype(np.float64)
+    uv = np.frombuffer(g.quantized_normals, dtype=np.int8).reshape(-1, 2)
+    return lo + (hi - lo) * q / 65535.0, oct_decode(uv)
 
 
 class TopologyCache:
@@ -176,13 +215,17 @@ def frame_from_message(f, nbytes: int, topology=None, decode_poses: bool = True,
             g.character_id,
             g.garment,
             g.detail,
-            _floats(g.positions, 3),
-            _floats(g.normals, 3),
+            *garment_vertices(g),
             topology.triangles(g),
             g.topology_version,
         )
         for g in f.garments
     ]
+    targets = {}
+    if decode_poses:
+        for block in f.targets:
+            p = decode_pose_block(block)
+            targets[p.model] = p
     diagnostics = [
         Diagnostics(
             d.character_id,
@@ -210,6 +253,7 @@ def frame_from_message(f, nbytes: int, topology=None, decode_poses: bool = True,
         frames_dropped_total=f.frames_dropped_total,
         nbytes=nbytes,
         raw=raw,
+        targets=targets,
     )
 
 

@@ -5,7 +5,8 @@ The C++ server speaks gRPC only (no gRPC-Web), so the browser talks to this proc
 - GET /            the built page (index.html and its assets)
 - GET /ws          a WebSocket: binary frame messages (wire.py) and JSON text messages both ways
 
-One StreamFrames subscription (full poses, tessellated cloth, diagnostics) is opened when the
+One StreamFrames subscription (full poses and target poses, tessellated cloth quantized by the
+server, diagnostics) is opened when the
 first tab connects and cancelled when the last one closes; each frame is encoded once and the
 same bytes are queued to every tab.  A tab that reads too slowly loses frames (its queue is
 bounded, counted in the stats), never the others.  Commands from a tab (spawn, act, push) go
@@ -75,8 +76,10 @@ class Tab:
 
 
 class Relay:
-    def __init__(self, client, world_id: int, static_dir=DEFAULT_STATIC, stats_period: float = 1.0):
+    def __init__(self, client, world_id: int, static_dir=DEFAULT_STATIC, stats_period: float = 1.0,
+                 cloth_encoding: str = "QUANTIZED"):  # fmt: skip
         self.client = client
+        self.cloth_encoding = cloth_encoding  # garments as the server quantizes them, or "FULL"
         self.world_id = world_id
         self.static_dir = pathlib.Path(static_dir)
         self.stats_period = stats_period
@@ -116,8 +119,9 @@ class Relay:
             if self._stream is not None:
                 return
             stream = self.client.frames(
-                self.world_id, encoding="FULL", cloth="TESSELLATED", diagnostics=True, decode_poses=True
-            )
+                self.world_id, encoding="FULL", cloth="TESSELLATED", diagnostics=True, decode_poses=True,
+                target=True, cloth_encoding=self.cloth_encoding,
+            )  # fmt: skip
             self._stream = stream
             self.subscriptions_opened += 1
         threading.Thread(target=self._read, args=(stream,), daemon=True, name="kinedyn-view-frames").start()
@@ -134,10 +138,12 @@ class Relay:
         try:
             while True:
                 raw = stream.next_raw()
+                received_ms = time.time() * 1000.0  # the frame has come out of the server's stream
                 message = frames_pb2.Frame.FromString(raw)
                 frame = frame_from_message(message, len(raw), topology)
                 try:
-                    data = encode_frame(frame, message, self.models, self.model_for, hold=hold)
+                    data = encode_frame(frame, message, self.models, self.model_for, hold=hold,
+                                        received_ms=received_ms)  # fmt: skip
                 except Exception as exc:  # a frame the relay cannot draw: said once, then skipped
                     self.encode_errors += 1
                     if self.encode_errors == 1:

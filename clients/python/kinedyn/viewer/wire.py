@@ -11,9 +11,16 @@ The relay does the kinematics (kinedyn.client.skeleton's chain of joint rotation
 gets every segment's world transform and only interpolates:
 
     header = {"type": "frame", "world", "tick", "time", "relay_ms" (wall clock when the relay
-              got it, ms since the epoch), "dropped" (frames the relay's subscription lost),
-              "chars":    [{"id", "model", "seg": offset of S × 7 float32 (x, y, z, qx, qy, qz, qw)}],
-              "garments": [{"id", "name", "n" vertices, "pos", "nrm" offsets of n × 3 float32,
+              had encoded it, ms since the epoch), "recv_ms" (when it came out of the server's
+              stream, or null), "dropped" (frames the relay's subscription lost),
+              "chars":    [{"id", "model", "seg": offset of S × 7 float32 (x, y, z, qx, qy, qz, qw),
+                            "target": the same for the character's target (input) motion
+                            (frames.proto, Frame.targets), absent when the stream has none}],
+              "garments": [{"id", "name", "n" vertices, "pos", "nrm" offsets of n × 3 float32
+                            (full floats), or, as the server quantized them (the relay's default,
+                            CLOTH_ENCODING_QUANTIZED): "box" [min x, y, z, max x, y, z], "qpos"
+                            offset of n × 3 uint16 (p = min + (max − min) · q / 65535), "qnrm"
+                            offset of n × 2 int8 (octahedral, frames.proto),
                             "idx" offset of 3·ntri uint32 or -1 (unchanged), "ntri", "topo"}],
               "diag":     [{"id", "com", "zmp" | null, "mmp" | null, "inside" | null,
                             "poly" [[x, z], ...], "passive", "arms", "back", "pelvis", "regime",
@@ -39,6 +46,7 @@ import time
 
 import numpy as np
 
+from kinedyn.client.frames import CLOTH_ENCODING_QUANTIZED
 from kinedyn.client.skeleton import Skeleton, quaternion_matrices
 
 AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
@@ -113,7 +121,14 @@ class _Blob:
         self.size = 0
 
     def add(self, array: np.ndarray, dtype: str) -> int:
-        data = np.ascontiguousarray(array, dtype=dtype).tobytes()
+        return self.add_bytes(np.ascontiguousarray(array, dtype=dtype).tobytes())
+
+    def add_bytes(self, data: bytes) -> int:
+        """Appends at a multiple of 4 bytes (so that every typed array view is aligned)."""
+        if self.size % 4:
+            pad = 4 - self.size % 4
+            self.parts.append(b"\0" * pad)
+            self.size += pad
         offset = self.size
         self.parts.append(data)
         self.size += len(data)
@@ -176,7 +191,13 @@ class Hold:
 
 
 def encode_frame(
-    frame, message, models: dict, model_for, relay_ms: float | None = None, hold: Hold | None = None
+    frame,
+    message,
+    models: dict,
+    model_for,
+    relay_ms: float | None = None,
+    hold: Hold | None = None,
+    received_ms: float | None = None,
 ) -> bytes:
     """A kinedyn.client Frame (and the kinedyn.v1.Frame `message` it came from, for the garments'
     triangles, sent only when they change) → the binary message.  `models`: name → ModelInfo;
@@ -193,18 +214,29 @@ def encode_frame(
             rec = np.concatenate([o[k], q[k][:, [1, 2, 3, 0]]], axis=1)  # x y z qx qy qz qw
             chars.append({"id": cid, "model": name, "seg": blob.add(rec, "<f4")})
             segs_of[cid] = (info, q[k])
+    by_id = {c["id"]: c for c in chars}
+    for name, p in frame.targets.items():
+        if len(p.ids) == 0:
+            continue
+        info = models.get(name) or model_for(name)
+        q, o = segment_world_transforms(info.skeleton, p.positions, p.rotations)
+        for k, cid in enumerate(p.ids.tolist()):
+            if cid in by_id:
+                rec = np.concatenate([o[k], q[k][:, [1, 2, 3, 0]]], axis=1)
+                by_id[cid]["target"] = blob.add(rec, "<f4")
     garments = []
     for g, raw in zip(frame.garments, message.garments):
-        entry = {
-            "id": g.character_id,
-            "name": g.garment,
-            "n": int(len(g.positions)),
-            "pos": blob.add(g.positions, "<f4"),
-            "nrm": blob.add(g.normals, "<f4"),
-            "idx": -1,
-            "ntri": 0,
-            "topo": g.topology_version,
-        }
+        entry = {"id": g.character_id, "name": g.garment, "n": int(len(g.positions))}
+        if raw.encoding == CLOTH_ENCODING_QUANTIZED:
+            # Forwarded as the server wrote them: 8 bytes a vertex instead of 24.
+            lo, hi = raw.box_min, raw.box_max
+            entry["box"] = [lo.x, lo.y, lo.z, hi.x, hi.y, hi.z]
+            entry["qpos"] = blob.add_bytes(raw.quantized_positions)
+            entry["qnrm"] = blob.add_bytes(raw.quantized_normals)
+        else:
+            entry["pos"] = blob.add(g.positions, "<f4")
+            entry["nrm"] = blob.add(g.normals, "<f4")
+        entry.update({"idx": -1, "ntri": 0, "topo": g.topology_version})
         if raw.indices:
             tris = np.frombuffer(raw.indices, dtype="<u4")
             entry["idx"] = blob.add(tris, "<u4")
@@ -251,6 +283,7 @@ def encode_frame(
         "tick": frame.tick,
         "time": frame.time,
         "relay_ms": time.time() * 1000.0 if relay_ms is None else relay_ms,
+        "recv_ms": received_ms,
         "dropped": frame.frames_dropped,
         "chars": chars,
         "garments": garments,
