@@ -41,6 +41,7 @@ def main() -> int:
     ap.add_argument("--cloth-encoding", default="quantized", choices=("quantized", "full"),
                     help="what the relay asks the server for (kinedyn view --cloth-encoding)")
     ap.add_argument("--ghost", action="store_true", help="the target motion ghost on")
+    ap.add_argument("--cloth", default="tessellated", choices=("tessellated", "coarse"), help="kinedyn view --cloth")
     args = ap.parse_args()
     skirts = args.characters if args.skirts < 0 else args.skirts
     with LocalServer("--max-request-rate", 100000, "--max-request-burst", 100000) as server:
@@ -56,7 +57,7 @@ def main() -> int:
                     c.request_action(i, args.action, "BLEND", "IMMEDIATE")
             view = subprocess.Popen(
                 [sys.executable, "-m", "kinedyn", "view", "--server", server.address, "--world", str(world),
-                 "--listen", "127.0.0.1:0", "--cloth-encoding", args.cloth_encoding],
+                 "--listen", "127.0.0.1:0", "--cloth-encoding", args.cloth_encoding, "--cloth", args.cloth],
                 stdout=subprocess.PIPE, text=True,
             )  # fmt: skip
             try:
@@ -77,7 +78,7 @@ def main() -> int:
                 view.wait(timeout=10)
     result["server_tick_ms"] = {"p50": stats.tick_time.p50_ms, "p99": stats.tick_time.p99_ms}
     result["page_weight"] = page_weight()
-    result["requested"] = {"characters": args.characters, "skirts": skirts, "cloth_encoding": args.cloth_encoding,
+    result["requested"] = {"characters": args.characters, "skirts": skirts, "cloth_encoding": args.cloth_encoding, "cloth": args.cloth,
                            "ghost": args.ghost}  # fmt: skip
     result["load_average"] = os.getloadavg()
     print(json.dumps(result, indent=1))

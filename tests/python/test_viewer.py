@@ -268,17 +268,24 @@ def test_the_relay_forwards_the_servers_quantized_cloth(viewer):
     async def one_tab():
         async with ws_connect(f"ws://127.0.0.1:{v.port}/ws", max_size=1 << 24) as ws:
             end = time.monotonic() + 15
+            triangles, after = None, 0
             while time.monotonic() < end:
                 m = await asyncio.wait_for(ws.recv(), 5)
                 if isinstance(m, str):
                     continue
                 header, blob = unpack(m)
                 g = next((g for g in header["garments"] if g["id"] == cid), None)
-                if g is not None and header["tick"] > 5:
-                    return header, blob, g
-            raise AssertionError("no skirt in the relay's frames")
+                if header["type"] == "topology" and g is not None:
+                    triangles = np.frombuffer(blob, dtype="<u4", count=3 * g["ntri"], offset=g["idx"])
+                elif g is not None and triangles is not None:
+                    assert g["idx"] == -1  # the triangles come in "topology" messages
+                    after += 1
+                    if after == 40:  # frames go on after it (more than a second of them)
+                        return header, blob, g, triangles
+            raise AssertionError("no skirt (or no triangles) in the relay's messages")
 
-    header, blob, g = asyncio.run(one_tab())
+    header, blob, g, triangles = asyncio.run(one_tab())
+    assert len(triangles) > 300 and triangles.max() == g["n"] - 1
     assert "pos" not in g and "nrm" not in g
     n = g["n"]
     box = np.array(g["box"])

@@ -36,7 +36,9 @@ def run_view(args) -> int:
     client = connect(args.server, secret=secret, name="kinedyn-view")
     try:
         world = choose_world(client, args.world)
-        relay = Relay(client, world, static, cloth_encoding=args.cloth_encoding.upper())
+        relay = Relay(
+            client, world, static, cloth_encoding=args.cloth_encoding.upper(), cloth_detail=args.cloth.upper()
+        )
 
         def ready(h, p):
             shown = f"[{h}]" if ":" in h else h
@@ -65,5 +67,9 @@ def register(sub) -> None:
     p.add_argument(
         "--cloth-encoding", choices=("quantized", "full"), default="quantized",
         help="garment vertices as the server quantizes them (8 bytes a vertex, the default) or full float32",
+    )  # fmt: skip
+    p.add_argument(
+        "--cloth", choices=("tessellated", "coarse"), default="tessellated",
+        help="garments as the tessellated surface (default) or the coarse simulated mesh (fewer triangles)",
     )  # fmt: skip
     p.set_defaults(func=run_view)

@@ -18,6 +18,8 @@ const state = {
   arrivalMs: [], // relay → page handler, ms
   displayMs: [], // relay → on screen, ms (includes the fixed interpolation delay)
   serverMs: [], // server's stream → on screen, ms (the same, plus the relay's decoding)
+  renderMs: [], // the page's own work: a render (draw() to scene.render() done), ms
+  handleMs: [], // decoding a frame message, ms
   events: [],
   replies: [],
   stats: null,
@@ -56,10 +58,7 @@ function connect() {
   };
   ws.onmessage = (msg) => {
     if (typeof msg.data === 'string') onJson(JSON.parse(msg.data));
-    else {
-      onFrame(msg.data);
-      ws.send(ACK);
-    }
+    else if (onBinary(msg.data)) ws.send(ACK); // frames are acknowledged (flow control)
   };
 }
 
@@ -102,9 +101,20 @@ function onJson(m) {
   }
 }
 
-function onFrame(data) {
-  const nowMs = performance.timeOrigin + performance.now();
+// A binary message: a frame (true) or the garments' triangles ("topology", never dropped).
+function onBinary(data) {
+  const t0 = performance.now();
   const f = decodeFrame(data);
+  if (f.type === 'topology') {
+    for (const g of f.garments) state.triangles.set(`${g.id}/${g.name}`, { topo: g.topo, indices: f.u32(g.idx, 3 * g.ntri).slice() });
+    return false;
+  }
+  onFrame(data, f, t0);
+  return true;
+}
+
+function onFrame(data, f, t0) {
+  const nowMs = performance.timeOrigin + t0;
   state.frames++;
   state.bytes += data.byteLength;
   state.arrivalMs.push(nowMs - f.relay_ms);
@@ -131,6 +141,8 @@ function onFrame(data) {
   delete f.f32;
   delete f.u32;
   buffer.push(f, nowMs / 1000);
+  state.handleMs.push(performance.now() - t0);
+  if (state.handleMs.length > 120) state.handleMs.shift();
 }
 
 // ---- drawing -------------------------------------------------------------------------------
@@ -140,7 +152,8 @@ let fpsCount = 0, fpsSince = performance.now();
 
 function draw() {
   requestAnimationFrame(draw);
-  const nowMs = performance.timeOrigin + performance.now();
+  const t0 = performance.now();
+  const nowMs = performance.timeOrigin + t0;
   const s = buffer.sample(nowMs / 1000);
   if (s) {
     const ids = new Set();
@@ -165,7 +178,8 @@ function draw() {
       }
     }
     const aG = new Map(s.a.garments.map((g) => [`${g.id}/${g.name}`, g]));
-    for (const gb of s.b.garments) {
+    for (const g of scene.garments.values()) g.mesh.visible = scene.overlays.cloth;
+    for (const gb of scene.overlays.cloth ? s.b.garments : []) {
       const key = `${gb.id}/${gb.name}`;
       const ga = aG.get(key) || gb;
       const g = scene.garment(gb.id, gb.name);
@@ -177,6 +191,7 @@ function draw() {
     }
     scene.removeMissing(ids);
     scene.update(new Map(s.b.diag.map((d) => [d.id, d])));
+    state.shownTick = s.b.tick;
     state.displayMs.push(nowMs - s.b.relay_ms); // the age of the newer frame on screen
     if (state.displayMs.length > 120) state.displayMs.shift();
     // From the frame coming out of the server's stream (at the relay) to the screen.
@@ -187,6 +202,8 @@ function draw() {
     follow();
   }
   scene.render();
+  state.renderMs.push(performance.now() - t0);
+  if (state.renderMs.length > 120) state.renderMs.shift();
   state.rendered++;
   fpsCount++;
   const t = performance.now();

@@ -59,7 +59,7 @@ export class Scene {
     this.scene.add(ground);
     this.characters = new Map(); // id → Figure
     this.garments = new Map(); // "id/name" → Garment
-    this.overlays = { stress: true, controls: true, balance: true, captions: true, ghost: false };
+    this.overlays = { stress: true, controls: true, balance: true, captions: true, ghost: false, cloth: true };
     this.models = {};
     this.bodies = new Map(); // model name → BodyBatch (one instanced mesh per segment)
     this.ghosts = new Map(); // model name → BodyBatch of the target motion (translucent)
@@ -238,8 +238,8 @@ function grow(capacity, needed) {
 // One instanced mesh per segment of a model: a draw call per segment for every character.
 // A ghost batch draws the figures' target motion instead: capsules GHOST_INFLATE larger (so the
 // shell shows over the body where they coincide), translucent, not written to the depth buffer.
-const GHOST_INFLATE = 0.012; // m
-const GHOST_COLOUR = 0x9fe8ff;
+const GHOST_INFLATE = 0.015; // m
+const GHOST_COLOUR = 0x00e5ff;
 class BodyBatch {
   constructor(scene, model, ghost = false) {
     this.scene = scene;
@@ -491,6 +491,6 @@ export class Garment {
     this.geometry.attributes.normal.array.set(normals);
     this.geometry.attributes.position.needsUpdate = true;
     this.geometry.attributes.normal.needsUpdate = true;
-    this.mesh.visible = this.geometry.index !== null;
+    this.mesh.visible = this.geometry.index !== null && this.mesh.visible;
   }
 }

@@ -10,7 +10,7 @@ export function decodeFrame(buffer) {
   const header = JSON.parse(decoder.decode(new Uint8Array(buffer, 4, h)));
   const base = 4 + h;
   const f32 = (offset, count) => new Float32Array(buffer, base + offset, count);
-  for (const c of header.chars) c.segments = null; // filled by the caller, which knows S
+  for (const c of header.chars || []) c.segments = null; // filled by the caller, which knows S
   header.f32 = f32;
   header.base = base;
   header.u32 = (offset, count) => new Uint32Array(buffer, base + offset, count);

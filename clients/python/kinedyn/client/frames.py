@@ -202,8 +202,11 @@ def decode_frame(raw: bytes, topology: TopologyCache | None = None, decode_poses
     return frame_from_message(frames_pb2.Frame.FromString(raw), len(raw), topology, decode_poses, raw)
 
 
-def frame_from_message(f, nbytes: int, topology=None, decode_poses: bool = True, raw: bytes = b"") -> Frame:
-    """A parsed kinedyn.v1.Frame message → Frame."""
+def frame_from_message(
+    f, nbytes: int, topology=None, decode_poses: bool = True, raw: bytes = b"", decode_cloth: bool = True
+) -> Frame:
+    """A parsed kinedyn.v1.Frame message → Frame.  decode_cloth=False leaves the garments'
+    positions and normals empty (for a reader that forwards the message's own bytes)."""
     topology = topology or TopologyCache()
     poses = {}
     if decode_poses:
@@ -215,7 +218,7 @@ def frame_from_message(f, nbytes: int, topology=None, decode_poses: bool = True,
             g.character_id,
             g.garment,
             g.detail,
-            *garment_vertices(g),
+            *(garment_vertices(g) if decode_cloth else (np.zeros((0, 3)), np.zeros((0, 3)))),
             topology.triangles(g),
             g.topology_version,
         )

@@ -31,7 +31,7 @@ from kinedyn._proto.v1 import frames_pb2
 from kinedyn.client import KinedynError
 from kinedyn.client.frames import TopologyCache, frame_from_message
 from kinedyn.paths import DATA_DIR, REPO_ROOT
-from kinedyn.viewer.wire import Hold, ModelInfo, encode_frame
+from kinedyn.viewer.wire import Hold, ModelInfo, encode_frame, encode_topology
 
 DEFAULT_STATIC = REPO_ROOT / "clients" / "web" / "dist"
 MAX_IMPULSE = 60.0  # N·s: the largest push a tab may send (the page caps its drags at this)
@@ -58,8 +58,10 @@ class Tab:
         self.dropped = 0
         self.sent = 0
 
-    def offer(self, message) -> None:
-        if isinstance(message, str):
+    def offer(self, message, reliable: bool = False) -> None:
+        """Text (and `reliable` binary) messages wait in order and are never dropped; frames
+        may be."""
+        if reliable or isinstance(message, str):
             self.texts.append(message)
         else:
             if len(self.frames) == self.frames.maxlen:
@@ -77,9 +79,10 @@ class Tab:
 
 class Relay:
     def __init__(self, client, world_id: int, static_dir=DEFAULT_STATIC, stats_period: float = 1.0,
-                 cloth_encoding: str = "QUANTIZED"):  # fmt: skip
+                 cloth_encoding: str = "QUANTIZED", cloth_detail: str = "TESSELLATED"):  # fmt: skip
         self.client = client
         self.cloth_encoding = cloth_encoding  # garments as the server quantizes them, or "FULL"
+        self.cloth_detail = cloth_detail  # the tessellated surface, or "COARSE" (the particles)
         self.world_id = world_id
         self.static_dir = pathlib.Path(static_dir)
         self.stats_period = stats_period
@@ -92,6 +95,10 @@ class Relay:
         self.encode_errors = 0
         self._stream = None
         self._lock = threading.Lock()
+        # Every garment's triangles as last sent, (character, name) → (version, uint32 bytes),
+        # and the "topology" message of all of them for a tab that connects (reader thread).
+        self._triangles: dict = {}
+        self._topology_message: bytes | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
         self._actions = None
         self.model_for("humanoid")
@@ -119,7 +126,7 @@ class Relay:
             if self._stream is not None:
                 return
             stream = self.client.frames(
-                self.world_id, encoding="FULL", cloth="TESSELLATED", diagnostics=True, decode_poses=True,
+                self.world_id, encoding="FULL", cloth=self.cloth_detail, diagnostics=True, decode_poses=True,
                 target=True, cloth_encoding=self.cloth_encoding,
             )  # fmt: skip
             self._stream = stream
@@ -140,10 +147,12 @@ class Relay:
                 raw = stream.next_raw()
                 received_ms = time.time() * 1000.0  # the frame has come out of the server's stream
                 message = frames_pb2.Frame.FromString(raw)
-                frame = frame_from_message(message, len(raw), topology)
+                # The garments' bytes are forwarded as they are (wire.py): not decoded here.
+                frame = frame_from_message(message, len(raw), topology, decode_cloth=False)
+                triangles = self._topology_changes(message)
                 try:
                     data = encode_frame(frame, message, self.models, self.model_for, hold=hold,
-                                        received_ms=received_ms)  # fmt: skip
+                                        received_ms=received_ms, with_indices=False)  # fmt: skip
                 except Exception as exc:  # a frame the relay cannot draw: said once, then skipped
                     self.encode_errors += 1
                     if self.encode_errors == 1:
@@ -160,7 +169,7 @@ class Relay:
                     events = json.dumps(
                         {"type": "events", "tick": frame.tick, "events": [e.to_json() for e in frame.events]}
                     )
-                self._loop.call_soon_threadsafe(self._fan_out, data, events)
+                self._loop.call_soon_threadsafe(self._fan_out, data, events, triangles)
         except StopIteration:
             pass
         except Exception as exc:  # KinedynError (the server went away) or a frame we cannot read
@@ -172,9 +181,31 @@ class Relay:
                 if self._stream is stream:
                     self._stream = None
 
-    def _fan_out(self, data: bytes, events: str | None) -> None:
+    def _topology_changes(self, message) -> bytes | None:
+        """A "topology" message of the garments whose triangles are new or changed, else None."""
+        changed = []
+        present = set()
+        for g in message.garments:
+            key = (g.character_id, g.garment)
+            present.add(key)
+            known = self._triangles.get(key)
+            if g.indices and (known is None or known[0] != g.topology_version):
+                self._triangles[key] = (g.topology_version, g.indices)
+                changed.append((g.character_id, g.garment, g.topology_version, g.indices))
+        for key in [k for k in self._triangles if k not in present]:
+            del self._triangles[key]
+        if not changed:
+            return None
+        self._topology_message = encode_topology(
+            [(k[0], k[1], v[0], v[1]) for k, v in self._triangles.items()]
+        )
+        return encode_topology(changed)
+
+    def _fan_out(self, data: bytes, events: str | None, topology: bytes | None = None) -> None:
         self.frames_relayed += 1
         for tab in self.tabs:
+            if topology is not None:
+                tab.offer(topology, reliable=True)
             tab.offer(data)
             if events is not None:
                 tab.offer(events)
@@ -189,6 +220,8 @@ class Relay:
         tab = Tab(ws)
         hello = await self._run(self._hello)
         await ws.send(json.dumps(hello))
+        if self._topology_message is not None:  # the triangles of the garments already there
+            await ws.send(self._topology_message)
         self.tabs.add(tab)
         if len(self.tabs) == 1:
             await self._run(self._subscribe)

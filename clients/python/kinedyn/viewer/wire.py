@@ -21,7 +21,8 @@ gets every segment's world transform and only interpolates:
                             CLOTH_ENCODING_QUANTIZED): "box" [min x, y, z, max x, y, z], "qpos"
                             offset of n × 3 uint16 (p = min + (max − min) · q / 65535), "qnrm"
                             offset of n × 2 int8 (octahedral, frames.proto),
-                            "idx" offset of 3·ntri uint32 or -1 (unchanged), "ntri", "topo"}],
+                            "idx" offset of 3·ntri uint32 or -1 (unchanged; the relay sends
+                            the triangles in "topology" messages instead), "ntri", "topo"}],
               "diag":     [{"id", "com", "zmp" | null, "mmp" | null, "inside" | null,
                             "poly" [[x, z], ...], "passive", "arms", "back", "pelvis", "regime",
                             "fell", "max_ratio", "stress": offset of S × 4 float32: the joint's
@@ -30,6 +31,12 @@ gets every segment's world transform and only interpolates:
                             "held": {"passive", "arms", "back", "pelvis", "stress"}: what
                             acted in the last second, while nothing acts now (Hold)}],
               "events":   [Event.to_json()]}
+
+A "topology" message has the same layout: header {"type": "topology", "garments": [{"id", "name",
+"topo", "ntri", "idx" offset of 3·ntri uint32}]}.  The relay sends one to every tab when a
+garment's triangles first appear or change, and one with every garment's to a tab that
+connects; unlike frames these are never dropped (a tab under flow control loses frames, and the
+stream repeats the triangles only once a second).
 
 Text messages are JSON: {"type": "hello" | "stats" | "reply" | "owned" | "models" | "events" |
 "error", ...}; "events" repeats a frame's events ({"tick", "events"}) as text, which the relay never
@@ -86,17 +93,14 @@ class ModelInfo:
 
 def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton products of (..., 4) quaternions (w, x, y, z)."""
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ],
-        axis=-1,
-    )
+    aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = aw * bw - ax * bx - ay * by - az * bz
+    out[..., 1] = aw * bx + ax * bw + ay * bz - az * by
+    out[..., 2] = aw * by - ax * bz + ay * bw + az * bx
+    out[..., 3] = aw * bz + ax * by - ay * bx + az * bw
+    return out
 
 
 def segment_world_transforms(skeleton: Skeleton, positions: np.ndarray, rotations: np.ndarray):
@@ -108,10 +112,12 @@ def segment_world_transforms(skeleton: Skeleton, positions: np.ndarray, rotation
     q = np.empty((n, s, 4))
     o = np.empty((n, s, 3))
     q[:, 0], o[:, 0] = rotations[:, 0], positions
+    for i in range(1, s):  # parents come before their children
+        q[:, i] = quat_mul(q[:, skeleton.parents[i]], rotations[:, i])
+    mats = quaternion_matrices(q)  # once for every segment of every character
     for i in range(1, s):
         p = skeleton.parents[i]
-        q[:, i] = quat_mul(q[:, p], rotations[:, i])
-        o[:, i] = o[:, p] + np.einsum("nij,j->ni", quaternion_matrices(q[:, p]), skeleton.offsets[i])
+        o[:, i] = o[:, p] + mats[:, p] @ skeleton.offsets[i]
     return q, o
 
 
@@ -190,6 +196,17 @@ class Hold:
         return {"flags": held[1], "stress": held[2]}
 
 
+def encode_topology(garments) -> bytes:
+    """[(character id, garment name, topology version, little-endian uint32 triangle bytes)] →
+    a "topology" message."""
+    blob = _Blob()
+    entries = [
+        {"id": cid, "name": name, "topo": topo, "ntri": len(idx) // 12, "idx": blob.add_bytes(idx)}
+        for cid, name, topo, idx in garments
+    ]
+    return pack({"type": "topology", "garments": entries}, b"".join(blob.parts))
+
+
 def encode_frame(
     frame,
     message,
@@ -198,6 +215,7 @@ def encode_frame(
     relay_ms: float | None = None,
     hold: Hold | None = None,
     received_ms: float | None = None,
+    with_indices: bool = True,
 ) -> bytes:
     """A kinedyn.client Frame (and the kinedyn.v1.Frame `message` it came from, for the garments'
     triangles, sent only when they change) → the binary message.  `models`: name → ModelInfo;
@@ -226,7 +244,7 @@ def encode_frame(
                 by_id[cid]["target"] = blob.add(rec, "<f4")
     garments = []
     for g, raw in zip(frame.garments, message.garments):
-        entry = {"id": g.character_id, "name": g.garment, "n": int(len(g.positions))}
+        entry = {"id": g.character_id, "name": g.garment, "n": int(raw.vertex_count)}
         if raw.encoding == CLOTH_ENCODING_QUANTIZED:
             # Forwarded as the server wrote them: 8 bytes a vertex instead of 24.
             lo, hi = raw.box_min, raw.box_max
@@ -234,10 +252,10 @@ def encode_frame(
             entry["qpos"] = blob.add_bytes(raw.quantized_positions)
             entry["qnrm"] = blob.add_bytes(raw.quantized_normals)
         else:
-            entry["pos"] = blob.add(g.positions, "<f4")
-            entry["nrm"] = blob.add(g.normals, "<f4")
+            entry["pos"] = blob.add_bytes(raw.positions)  # little-endian float32 already
+            entry["nrm"] = blob.add_bytes(raw.normals)
         entry.update({"idx": -1, "ntri": 0, "topo": g.topology_version})
-        if raw.indices:
+        if raw.indices and with_indices:
             tris = np.frombuffer(raw.indices, dtype="<u4")
             entry["idx"] = blob.add(tris, "<u4")
             entry["ntri"] = len(tris) // 3
