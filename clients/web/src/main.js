@@ -36,7 +36,8 @@ resize();
 
 // ---- the connection ------------------------------------------------------------------------
 let ws = null;
-const FLOW_WINDOW = 2;
+// Frames in flight (?window=N to try others).
+const FLOW_WINDOW = Math.max(1, Number(new URLSearchParams(window.location.search).get('window')) || 2);
 const ACK = '{"op":"ack"}';
 let nextId = 1;
 const pending = new Map();

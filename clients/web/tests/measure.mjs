@@ -11,7 +11,7 @@ const browser = await chromium.launch({
 });
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 720 } });
-  await page.goto(url);
+  await page.goto(process.env.WINDOW ? `${url}?window=${process.env.WINDOW}` : url);
   await page.waitForFunction(() => window.kinedyn && window.kinedyn.state.frames > 10, null, { timeout: 20000 });
   if (process.env.CAMERA) {
     // e.g. CAMERA=6,5,9 to see a whole grid of characters

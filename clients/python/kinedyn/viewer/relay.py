@@ -99,6 +99,14 @@ class Relay:
         # and the "topology" message of all of them for a tab that connects (reader thread).
         self._triangles: dict = {}
         self._topology_message: bytes | None = None
+        # Handed from the reader thread to the event loop (_post, _drain): the newest frame only
+        # (a loop that falls behind, on a busy machine, skips stale frames instead of queueing
+        # them without bound) and every topology / event message in order.
+        self._pending_lock = threading.Lock()
+        self._pending_frame: bytes | None = None
+        self._pending_reliable: list = []
+        self._pending_scheduled = False
+        self.frames_superseded = 0
         self._loop: asyncio.AbstractEventLoop | None = None
         self._actions = None
         self.model_for("humanoid")
@@ -169,7 +177,7 @@ class Relay:
                     events = json.dumps(
                         {"type": "events", "tick": frame.tick, "events": [e.to_json() for e in frame.events]}
                     )
-                self._loop.call_soon_threadsafe(self._fan_out, data, events, triangles)
+                self._post(data, events, triangles)
         except StopIteration:
             pass
         except Exception as exc:  # KinedynError (the server went away) or a frame we cannot read
@@ -201,14 +209,33 @@ class Relay:
         )
         return encode_topology(changed)
 
-    def _fan_out(self, data: bytes, events: str | None, topology: bytes | None = None) -> None:
-        self.frames_relayed += 1
-        for tab in self.tabs:
+    def _post(self, data: bytes, events: str | None, topology: bytes | None) -> None:
+        """From the reader thread: queue a frame (replacing one the loop has not taken yet) and
+        its topology and events messages (kept, in order) for _drain on the event loop."""
+        with self._pending_lock:
             if topology is not None:
-                tab.offer(topology, reliable=True)
-            tab.offer(data)
+                self._pending_reliable.append(topology)
             if events is not None:
-                tab.offer(events)
+                self._pending_reliable.append(events)
+            if self._pending_frame is not None:
+                self.frames_superseded += 1
+            self._pending_frame = data
+            schedule = not self._pending_scheduled
+            self._pending_scheduled = True
+        if schedule:
+            self._loop.call_soon_threadsafe(self._drain)
+
+    def _drain(self) -> None:
+        with self._pending_lock:
+            data, reliable = self._pending_frame, self._pending_reliable
+            self._pending_frame, self._pending_reliable, self._pending_scheduled = None, [], False
+        if data is not None:
+            self.frames_relayed += 1
+        for tab in self.tabs:
+            for m in reliable:
+                tab.offer(m, reliable=True)
+            if data is not None:
+                tab.offer(data)
 
     def _broadcast_json(self, obj: dict) -> None:
         text = json.dumps(obj)
@@ -340,6 +367,7 @@ class Relay:
                 "frames_relayed": self.frames_relayed,
                 "frames_lost_upstream": self.frames_lost_upstream,
                 "frames_dropped_to_tabs": sum(t.dropped for t in self.tabs),
+                "frames_superseded": self.frames_superseded,  # skipped while the loop was behind
             },
         }
 
