@@ -162,6 +162,33 @@ BENCHMARK(BM_FrameEncode)
     ->Args({1000, 0})
     ->Unit(benchmark::kMicrosecond);
 
+// The frame `kinedyn view` subscribes to (issue 9), of 20 characters in skirts: full poses, the
+// target motion, diagnostics, tessellated cloth as float32 (arg 0) or quantized (arg 1, the
+// viewer's default: 8 bytes a vertex).
+void BM_FrameEncodeViewer(benchmark::State& st) {
+  const bool quantized = st.range(0) != 0;
+  auto w = populated(20, nullptr, 20);
+  w->tick(nullptr);
+  w->tick(nullptr);  // the triangles went in the first frame; steady frames from here
+  net::SubscriptionKind kind;
+  kind.encoding = kinedyn::v1::POSE_ENCODING_FULL;
+  kind.cloth = kinedyn::v1::CLOTH_DETAIL_TESSELLATED;
+  kind.diagnostics = true;
+  kind.target = true;
+  kind.cloth_encoding =
+      quantized ? kinedyn::v1::CLOTH_ENCODING_QUANTIZED : kinedyn::v1::CLOTH_ENCODING_FULL;
+  net::FrameEncoder encoder(kind);
+  std::string bytes;
+  encoder.encode(*w, bytes);  // the first frame carries the triangles
+  for (auto _ : st) {
+    encoder.encode(*w, bytes);
+    benchmark::DoNotOptimize(bytes.data());
+  }
+  st.counters["frame_bytes"] = static_cast<double>(bytes.size());
+  st.SetLabel(quantized ? "cloth quantized" : "cloth float32");
+}
+BENCHMARK(BM_FrameEncodeViewer)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 // A subscriber whose writes complete at once: the hub's cost without a network.
 class InstantStream final : public net::FrameStream {
  public:

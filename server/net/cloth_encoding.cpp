@@ -9,9 +9,12 @@ namespace {
 
 double sign_of(double x) { return x < 0.0 ? -1.0 : 1.0; }  // sign 0 = +1, as the decoder's
 
+// Rounds half away from zero, as std::round, by truncation (one instruction; std::round is a
+// library call on the baseline x86-64 target, and this runs for every vertex of every garment).
+int round_to_int(double x) { return static_cast<int>(x + (x < 0.0 ? -0.5 : 0.5)); }
+
 std::int8_t snorm8(double x) {
-  const double r = std::round(std::clamp(x, -1.0, 1.0) * 127.0);
-  return static_cast<std::int8_t>(r);
+  return static_cast<std::int8_t>(round_to_int(std::clamp(x, -1.0, 1.0) * 127.0));
 }
 
 }  // namespace
@@ -38,7 +41,7 @@ void write_box_quantized(const std::vector<Vec3>& points, const Vec3& lo, const 
   for (const Vec3& p : points) {
     for (int k = 0; k < 3; ++k) {
       // Inside the box by construction; the clamp only guards the last step's rounding.
-      const double q = std::clamp(std::round((p[k] - lo[k]) * scale[k]), 0.0, 65535.0);
+      const int q = std::clamp(round_to_int((p[k] - lo[k]) * scale[k]), 0, 65535);
       const auto w = static_cast<std::uint16_t>(q);
       out[0] = static_cast<unsigned char>(w);
       out[1] = static_cast<unsigned char>(w >> 8);
@@ -49,8 +52,9 @@ void write_box_quantized(const std::vector<Vec3>& points, const Vec3& lo, const 
 
 void oct_encode(const Vec3& n, std::int8_t& u, std::int8_t& v) {
   const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
-  double a = l1 > 0.0 ? n.x / l1 : 0.0;
-  double b = l1 > 0.0 ? n.y / l1 : 0.0;
+  const double inv = l1 > 0.0 ? 1.0 / l1 : 0.0;
+  double a = n.x * inv;
+  double b = n.y * inv;
   if (n.z < 0.0) {
     // The lower hemisphere folded over the octahedron's edges onto the square's corners.
     const double fa = (1.0 - std::abs(b)) * sign_of(a);
