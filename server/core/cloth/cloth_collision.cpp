@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/cloth/capsule_geometry.hpp"
+#include "core/common/cpu_dispatch.hpp"
 
 namespace kinedyn {
 
@@ -247,8 +248,9 @@ double max_penetration(const ClothModel& model, const std::vector<Vec3>& x,
   return worst;
 }
 
-void collide_cloth(const ClothModel& model, const ClothStepSettings& st, ClothState& s,
-                   ClothWorkspace& ws, CollisionReport& report, bool faces) {
+KINEDYN_AVX_CLONES void collide_cloth(const ClothModel& model, const ClothStepSettings& st,
+                                      ClothState& s, ClothWorkspace& ws, CollisionReport& report,
+                                      bool faces) {
   std::fill(s.in_contact.begin(), s.in_contact.end(), 0);
   const double pad = st.collision_margin + st.contact_distance;
   find_candidates(model, s.x, pad, ws);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/cloth/cloth_workspace.hpp"
+#include "core/common/cpu_dispatch.hpp"
 
 namespace kinedyn {
 
@@ -70,9 +71,11 @@ bool bending_forces(double k_bend, double rest_bend, const Vec3& x1, const Vec3&
   return true;
 }
 
-void cloth_accelerations(const ClothModel& model, const ClothStepSettings& settings,
-                         const std::vector<Vec3>& x, const std::vector<Vec3>& v,
-                         const ClothState& contacts, ClothWorkspace& ws, std::vector<Vec3>& acc) {
+KINEDYN_AVX_CLONES void cloth_accelerations(const ClothModel& model,
+                                            const ClothStepSettings& settings,
+                                            const std::vector<Vec3>& x, const std::vector<Vec3>& v,
+                                            const ClothState& contacts, ClothWorkspace& ws,
+                                            std::vector<Vec3>& acc) {
   const ClothMaterial& mat = model.material;
   const int n = model.particle_count();
   const int face_count = model.face_count();

@@ -1,6 +1,7 @@
 #include "core/cloth/cloth_integrator.hpp"
 
 #include "core/cloth/cloth_forces.hpp"
+#include "core/common/cpu_dispatch.hpp"
 
 namespace kinedyn {
 
@@ -18,8 +19,8 @@ void place_attached(const ClothModel& model, double frame_dt, double s, std::vec
 
 }  // namespace
 
-void integrate_substep(const ClothModel& model, const ClothStepSettings& st, double s0, double s1,
-                       ClothState& s, ClothWorkspace& ws) {
+KINEDYN_AVX_CLONES void integrate_substep(const ClothModel& model, const ClothStepSettings& st,
+                                          double s0, double s1, ClothState& s, ClothWorkspace& ws) {
   const int n = model.particle_count();
   const double h = (s1 - s0) * st.frame_dt;
   place_attached(model, st.frame_dt, s0, s.x, s.v, ws);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/cloth/normal_control.hpp"
+#include "core/common/cpu_dispatch.hpp"
 
 namespace kinedyn {
 
@@ -130,9 +131,9 @@ void build_subpatches(const ClothModel& m, const std::vector<Vec3>& x, const std
   }
 }
 
-void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
-                  const SmoothingSettings& st, const std::vector<Vec3>& x, SmoothingWorkspace& ws,
-                  ClothSurface& out) {
+KINEDYN_AVX_CLONES void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
+                                     const SmoothingSettings& st, const std::vector<Vec3>& x,
+                                     SmoothingWorkspace& ws, ClothSurface& out) {
   face_normals(m, x, ws.face_normal);
   average_normals(m, ws.face_normal, ws.average_normal);
   const bool proposed = st.mode == SmoothingMode::Proposed;

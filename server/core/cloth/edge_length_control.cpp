@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "core/common/cpu_dispatch.hpp"
+
 namespace kinedyn {
 
 namespace {
@@ -87,8 +89,9 @@ double polyline(const PnCurve& c, int segments) {
 
 }  // namespace
 
-void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,
-                         double rest, const EdgeControlSettings& st, EdgeControl& r) {
+KINEDYN_AVX_CLONES void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb,
+                                            const Vec3& nb, double rest,
+                                            const EdgeControlSettings& st, EdgeControl& r) {
   const PnCurve curve = pn_edge_curve(pa, na, pb, nb);
   r.h = 0.0;
   r.shortened = false;

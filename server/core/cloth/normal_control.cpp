@@ -3,10 +3,12 @@
 #include <cmath>
 
 #include "core/cloth/cloth_forces.hpp"
+#include "core/common/cpu_dispatch.hpp"
 
 namespace kinedyn {
 
-void face_normals(const ClothModel& model, const std::vector<Vec3>& x, std::vector<Vec3>& out) {
+KINEDYN_AVX_CLONES void face_normals(const ClothModel& model, const std::vector<Vec3>& x,
+                                     std::vector<Vec3>& out) {
   for (int f = 0; f < model.face_count(); ++f) {
     const auto& t = model.faces[f];
     const Vec3 c = glm::cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]);
@@ -15,8 +17,9 @@ void face_normals(const ClothModel& model, const std::vector<Vec3>& x, std::vect
   }
 }
 
-void average_normals(const ClothModel& model, const std::vector<Vec3>& face_normal,
-                     std::vector<Vec3>& out) {
+KINEDYN_AVX_CLONES void average_normals(const ClothModel& model,
+                                        const std::vector<Vec3>& face_normal,
+                                        std::vector<Vec3>& out) {
   for (int i = 0; i < model.particle_count(); ++i) {
     Vec3 sum(0.0);
     for (int k = model.particle_face_start[i]; k < model.particle_face_start[i + 1]; ++k)
@@ -26,9 +29,10 @@ void average_normals(const ClothModel& model, const std::vector<Vec3>& face_norm
   }
 }
 
-void controlled_normals(const ClothModel& model, const std::vector<Vec3>& x,
-                        const std::vector<Vec3>& face_normal, const std::vector<Vec3>& average,
-                        std::vector<Vec3>& edge_force, std::vector<Vec3>& out) {
+KINEDYN_AVX_CLONES void controlled_normals(const ClothModel& model, const std::vector<Vec3>& x,
+                                           const std::vector<Vec3>& face_normal,
+                                           const std::vector<Vec3>& average,
+                                           std::vector<Vec3>& edge_force, std::vector<Vec3>& out) {
   for (int e = 0; e < model.edge_count(); ++e)
     edge_force[e] = edge_elastic_force(model, model.edges[e], x);  // eq. 4.1, on v[0]
   // A floor far below any real force (N): keeps the weights defined, and equal, at rest.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/cpu_dispatch.hpp"
+
 namespace kinedyn {
 
 void build_stretch_limits(const ClothModel& model, double max_stretch, StretchLimits& out) {
@@ -16,8 +18,9 @@ void build_stretch_limits(const ClothModel& model, double max_stretch, StretchLi
   out.max_stretch = max_stretch;
 }
 
-int constrain_elongated_edges(const ClothModel& model, const StretchLimits& limits, int iterations,
-                              std::vector<Vec3>& x, std::vector<Vec3>& v) {
+KINEDYN_AVX_CLONES int constrain_elongated_edges(const ClothModel& model,
+                                                 const StretchLimits& limits, int iterations,
+                                                 std::vector<Vec3>& x, std::vector<Vec3>& v) {
   // Raw pointers: the stores into x and v cannot then make the compiler reload the model's
   // arrays for every edge.
   const StretchLimits::Edge* edges = limits.edges.data();
@@ -60,7 +63,7 @@ int constrain_elongated_edges(const ClothModel& model, double max_stretch, int i
   return constrain_elongated_edges(model, limits, iterations, x, v);
 }
 
-double max_edge_stretch(const ClothModel& model, const std::vector<Vec3>& x) {
+KINEDYN_AVX_CLONES double max_edge_stretch(const ClothModel& model, const std::vector<Vec3>& x) {
   double worst = 0.0;
   const ClothEdge* edges = model.edges.data();
   const Vec3* xp = x.data();

@@ -1,0 +1,28 @@
+#pragma once
+// KINEDYN_AVX_CLONES in front of a hot function's definition compiles it twice, for baseline
+// x86-64 (SSE2) and for AVX, and picks one when the program loads (function
+// multi-versioning: an ifunc resolved by CPUID), so the build stays portable.  AVX's VEX
+// encodings are three-operand: the register copies SSE2's two-operand arithmetic needs
+// around every reused value go away (the skirt frame, tools/cloth_callgrind.sh: 16 % fewer
+// instructions).  Not FMA or AVX2: a fused a * b + c rounds once, which would change
+// results; AVX alone gives the same values, bit for bit.  Flattened: everything the function
+// calls is inlined into it (a helper left out of line would run its baseline code).  Off in
+// sanitizer builds, which check the source's logic the same on either path, and where the
+// compiler lacks the attribute.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+#define KINEDYN_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define KINEDYN_SANITIZED 1
+#endif
+
+#if defined(__x86_64__) && defined(__has_attribute) && !defined(KINEDYN_SANITIZED)
+#if __has_attribute(target_clones)
+#define KINEDYN_AVX_CLONES [[gnu::target_clones("avx", "default"), gnu::flatten]]
+#endif
+#endif
+#ifndef KINEDYN_AVX_CLONES
+#define KINEDYN_AVX_CLONES
+#endif
