@@ -178,7 +178,7 @@ $(FUZZ_BUILD)/build.ninja: .stamp/apt .stamp/clang CMakeLists.txt fuzz/CMakeList
 	  -DKINEDYN_BENCH=OFF -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" >/dev/null
 
 fuzz-build: $(FUZZ_BUILD)/build.ninja
-	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(filter-out fuzz_requests,$(FUZZ_TARGETS:%=fuzz_%))
+	@$(if $(filter-out requests,$(FUZZ_TARGETS)),cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(filter-out fuzz_requests,$(FUZZ_TARGETS:%=fuzz_%)))
 	@$(if $(filter requests,$(FUZZ_TARGETS)),cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_requests fuzz_request_seeds)
 
 fuzz: fuzz-build

@@ -104,7 +104,9 @@ def _subscribers(address, token, world_id, count, frames, errors, stop_event):
     # The server's shutdown ends the streams; the process exits after.
 
 
-def run_soak(address, pid, minutes, characters, subscribers, skirts, command_rate, sample_s, seed, out):
+def run_soak(
+    address, pid, minutes, characters, subscribers, skirts, command_rate, sample_s, seed, out, churn=0.03
+):
     rng = random.Random(seed)
     client = connect(address, name="soak", reconnect=None)
     half = 64.0
@@ -177,7 +179,7 @@ def run_soak(address, pid, minutes, characters, subscribers, skirts, command_rat
             else:
                 client.attach_load(cid, hand, local.uniform(1.0, 20.0))
                 held.add(hand)
-        elif r < 0.97:
+        elif r < 1.0 - churn:
             d = client.request_action(cid, local.choice(ACTIONS), local.choice(["BLEND", "CONNECT"]),
                                       local.choice(["AFTER_CURRENT", "IMMEDIATE"]))  # fmt: skip
             if not d.accepted:
@@ -275,6 +277,7 @@ def run_soak(address, pid, minutes, characters, subscribers, skirts, command_rat
         "skirts": skirts,
         "subscribers": subscribers,
         "command_rate_per_s": command_rate,
+        "churn": churn,
         "warmup_s": warm,
         "samples": len(samples),
         "rss_mb_after_warmup": [min(rss), max(rss)],
@@ -329,6 +332,8 @@ def main(argv=None) -> int:
     ap.add_argument("--command-rate", type=float, default=50.0, help="random commands per second")
     ap.add_argument("--sample", type=float, default=30.0, help="seconds between samples")
     ap.add_argument("--threads", type=int, default=0, help="server --threads (0: its default)")
+    ap.add_argument("--churn", type=float, default=0.03,
+                    help="share of the commands that despawn a character and spawn another (0: none)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default="out/soak")
     args = ap.parse_args(argv)
@@ -344,7 +349,7 @@ def main(argv=None) -> int:
     with LocalServer(*flags, log_path=out / "server.log") as server:
         report = run_soak(server.address, server.proc.pid, args.minutes, args.characters, args.subscribers,
                           args.skirts, args.command_rate, min(args.sample, args.minutes * 60 / 6), args.seed,
-                          out)  # fmt: skip
+                          out, args.churn)  # fmt: skip
     print(json.dumps({k: v for k, v in report.items() if k != "command_errors"}, indent=1))
     print(f"wrote {out}/report.json and {out}/samples.jsonl")
     return 0 if report["ok"] else 1

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "app/allocator_policy.hpp"
 #include "app/command_line.hpp"
 #include "core/common/data_dir.hpp"
 #include "core/common/error.hpp"
@@ -18,6 +19,7 @@
 using namespace kinedyn;
 
 int main(int argc, char** argv) {
+  app::configure_allocator();  // before any thread allocates
   // Block the stop signals in every thread (gRPC's and the world's inherit this mask); the main
   // thread waits for them with sigwait, so shutdown runs in ordinary code, not a handler.
   sigset_t stop_signals;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/cloth/stable_substeps.hpp"
 #include "core/common/error.hpp"
 #include "core/motion/clip_state.hpp"
 #include "core/world/character_step.hpp"
@@ -28,8 +29,11 @@ Garment::Garment(std::string name_, std::shared_ptr<const ClothModel> model,
                  const Model& body_model, const Kinematics& kinematics)
     : name(std::move(name_)) {
   capture_body_frame(body_model, kinematics, body);
-  cloth = std::make_unique<ClothSimulation>(std::move(model), ClothStepSettings{},
-                                            SmoothingSettings{}, TessellationOptions{}, body);
+  // As many substeps as the garment's lightest particles need (stable_substeps.hpp).
+  const ClothStepSettings step =
+      model ? stable_step_settings(*model, ClothStepSettings{}) : ClothStepSettings{};
+  cloth = std::make_unique<ClothSimulation>(std::move(model), step, SmoothingSettings{},
+                                            TessellationOptions{}, body);
 }
 
 BodyState clip_state(const Model& model, const Clip& clip, double t) {
