@@ -1,7 +1,7 @@
 // kinedyn live viewer: the relay's frames drawn with three.js, commands sent back over the same
 // WebSocket (see clients/python/kinedyn/viewer/relay.py).
 import * as THREE from 'three';
-import { decodeFrame } from './wire.js';
+import { decodeFrame, garmentVertices } from './wire.js';
 import { SnapshotBuffer, blendSegments, lerpArray, DELAY_S } from './interp.js';
 import { Scene } from './scene.js';
 import { ui } from './ui.js';
@@ -17,6 +17,9 @@ const state = {
   fps: 0,
   arrivalMs: [], // relay → page handler, ms
   displayMs: [], // relay → on screen, ms (includes the fixed interpolation delay)
+  serverMs: [], // server's stream → on screen, ms (the same, plus the relay's decoding)
+  renderMs: [], // the page's own work: a render (draw() to scene.render() done), ms
+  handleMs: [], // decoding a frame message, ms
   events: [],
   replies: [],
   stats: null,
@@ -33,7 +36,8 @@ resize();
 
 // ---- the connection ------------------------------------------------------------------------
 let ws = null;
-const FLOW_WINDOW = 2;
+// Frames in flight (?window=N to try others).
+const FLOW_WINDOW = Math.max(1, Number(new URLSearchParams(window.location.search).get('window')) || 2);
 const ACK = '{"op":"ack"}';
 let nextId = 1;
 const pending = new Map();
@@ -55,10 +59,7 @@ function connect() {
   };
   ws.onmessage = (msg) => {
     if (typeof msg.data === 'string') onJson(JSON.parse(msg.data));
-    else {
-      onFrame(msg.data);
-      ws.send(ACK);
-    }
+    else if (onBinary(msg.data)) ws.send(ACK); // frames are acknowledged (flow control)
   };
 }
 
@@ -101,9 +102,20 @@ function onJson(m) {
   }
 }
 
-function onFrame(data) {
-  const nowMs = performance.timeOrigin + performance.now();
+// A binary message: a frame (true) or the garments' triangles ("topology", never dropped).
+function onBinary(data) {
+  const t0 = performance.now();
   const f = decodeFrame(data);
+  if (f.type === 'topology') {
+    for (const g of f.garments) state.triangles.set(`${g.id}/${g.name}`, { topo: g.topo, indices: f.u32(g.idx, 3 * g.ntri).slice() });
+    return false;
+  }
+  onFrame(data, f, t0);
+  return true;
+}
+
+function onFrame(data, f, t0) {
+  const nowMs = performance.timeOrigin + t0;
   state.frames++;
   state.bytes += data.byteLength;
   state.arrivalMs.push(nowMs - f.relay_ms);
@@ -112,10 +124,12 @@ function onFrame(data) {
   for (const c of f.chars) {
     const s = scene.models[c.model].segments.length;
     c.segments = f.f32(c.seg, 7 * s).slice();
+    c.targetSegments = c.target !== undefined ? f.f32(c.target, 7 * s).slice() : null;
   }
   for (const g of f.garments) {
-    g.positions = f.f32(g.pos, 3 * g.n).slice();
-    g.normals = f.f32(g.nrm, 3 * g.n).slice();
+    const v = garmentVertices(data, f.base, g);
+    g.positions = v.positions;
+    g.normals = v.normals;
     const key = `${g.id}/${g.name}`;
     if (g.idx >= 0) state.triangles.set(key, { topo: g.topo, indices: f.u32(g.idx, 3 * g.ntri).slice() });
   }
@@ -128,15 +142,19 @@ function onFrame(data) {
   delete f.f32;
   delete f.u32;
   buffer.push(f, nowMs / 1000);
+  state.handleMs.push(performance.now() - t0);
+  if (state.handleMs.length > 120) state.handleMs.shift();
 }
 
 // ---- drawing -------------------------------------------------------------------------------
 const scratch = new Map();
+const scratchTarget = new Map();
 let fpsCount = 0, fpsSince = performance.now();
 
 function draw() {
   requestAnimationFrame(draw);
-  const nowMs = performance.timeOrigin + performance.now();
+  const t0 = performance.now();
+  const nowMs = performance.timeOrigin + t0;
   const s = buffer.sample(nowMs / 1000);
   if (s) {
     const ids = new Set();
@@ -150,9 +168,19 @@ function draw() {
       blendSegments(ca.segments, cb.segments, s.alpha, out);
       const fig = scene.figure(id, cb.model, state.owned.has(id));
       fig.place(out);
+      // The target (input) motion, interpolated the same way (the ghost overlay).
+      if (cb.targetSegments) {
+        let t = scratchTarget.get(id);
+        if (!t || t.length !== cb.targetSegments.length) scratchTarget.set(id, (t = new Float32Array(cb.targetSegments.length)));
+        blendSegments((ca.targetSegments && ca.targetSegments.length === t.length) ? ca.targetSegments : cb.targetSegments, cb.targetSegments, s.alpha, t);
+        fig.placeTarget(t);
+      } else {
+        fig.placeTarget(null);
+      }
     }
     const aG = new Map(s.a.garments.map((g) => [`${g.id}/${g.name}`, g]));
-    for (const gb of s.b.garments) {
+    for (const g of scene.garments.values()) g.mesh.visible = scene.overlays.cloth;
+    for (const gb of scene.overlays.cloth ? s.b.garments : []) {
       const key = `${gb.id}/${gb.name}`;
       const ga = aG.get(key) || gb;
       const g = scene.garment(gb.id, gb.name);
@@ -164,11 +192,19 @@ function draw() {
     }
     scene.removeMissing(ids);
     scene.update(new Map(s.b.diag.map((d) => [d.id, d])));
+    state.shownTick = s.b.tick;
     state.displayMs.push(nowMs - s.b.relay_ms); // the age of the newer frame on screen
     if (state.displayMs.length > 120) state.displayMs.shift();
+    // From the frame coming out of the server's stream (at the relay) to the screen.
+    if (s.b.recv_ms) {
+      state.serverMs.push(nowMs - s.b.recv_ms);
+      if (state.serverMs.length > 120) state.serverMs.shift();
+    }
     follow();
   }
   scene.render();
+  state.renderMs.push(performance.now() - t0);
+  if (state.renderMs.length > 120) state.renderMs.shift();
   state.rendered++;
   fpsCount++;
   const t = performance.now();
