@@ -65,6 +65,8 @@ const char* usage() {
          "  --max-worlds N              worlds (default 256)\n"
          "  --max-sessions N            open sessions (default 4096)\n"
          "  --max-sessions-per-client N open sessions from one client address (default 256)\n"
+         "  --session-idle-seconds S    close a session after S s without a request or a frame\n"
+         "                              read from its streams (default 600; 0: never)\n"
          "  --subscriber-queue N        frames a stream may fall behind before it loses frames\n"
          "                              (default 8)\n"
          "  --auth-secret-file F        OpenSession must present this file's contents (trailing\n"
@@ -117,6 +119,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       o.max_sessions = static_cast<int>(integer(flag, v, 1, 10000000));
     } else if (flag == "--max-sessions-per-client") {
       o.max_sessions_per_client = static_cast<int>(integer(flag, v, 1, 10000000));
+    } else if (flag == "--session-idle-seconds") {
+      o.session_idle_seconds = number(flag, v, 0.0, 1e9);
     } else if (flag == "--subscriber-queue") {
       o.subscriber_queue_frames = static_cast<int>(integer(flag, v, 1, 1024));
     } else if (flag == "--auth-secret-file") {

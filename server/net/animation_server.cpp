@@ -64,6 +64,7 @@ std::string AnimationServer::start() {
     health->SetServingStatus(kServiceName, true);
   }
   state_.start();
+  reaper_.start();
   const std::string address = with_port(o.listen, port);
   log(LogLevel::Info, "server_started",
       {{"listen", address},
@@ -78,6 +79,7 @@ std::string AnimationServer::start() {
 void AnimationServer::shutdown(std::chrono::milliseconds grace) {
   if (stopped_ || !server_) return;
   stopped_ = true;
+  reaper_.stop();
   if (auto* health = server_->GetHealthCheckService()) {
     health->SetServingStatus(false);
     health->SetServingStatus(kServiceName, false);

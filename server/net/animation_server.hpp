@@ -10,6 +10,7 @@
 
 #include "net/animation_service.hpp"
 #include "net/server_state.hpp"
+#include "net/session_reaper.hpp"
 
 namespace kinedyn::net {
 
@@ -32,6 +33,7 @@ class AnimationServer {
   ServerState state_;
   AnimationService service_;
   std::unique_ptr<grpc::Server> server_;
+  SessionReaper reaper_{state_};
   bool stopped_ = false;
 };
 

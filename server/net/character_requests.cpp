@@ -78,7 +78,8 @@ grpc::Status spawn(ServerState& st, const Session& session, const v1::SpawnReque
       !s.ok())
     return s;
   auto owner = st.sessions_by_id.find(session.id);
-  if (owner == st.sessions_by_id.end()) return unauthenticated("session closed");
+  if (owner == st.sessions_by_id.end() || session.activity->closed())
+    return session_closed(session.id);
   Session& self = *owner->second;
   if (self.characters >= o.max_characters_per_session)
     return resource_exhausted("characters per session: session " + std::to_string(session.id) +

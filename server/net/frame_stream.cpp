@@ -78,6 +78,7 @@ void FrameStream::end(grpc::Status status) {
 }
 
 void FrameStream::write_done(bool ok) {
+  if (ok && activity_) activity_->touch();  // the client read what was sent before
   std::unique_lock<std::mutex> lock(mutex_);
   writing_ = false;
   out_.Clear();

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "net/frame_buffer.hpp"
+#include "net/session_activity.hpp"
 #include "net/subscription.hpp"
 
 namespace kinedyn::net {
@@ -40,6 +41,14 @@ class FrameStream {
   void set_kind(SubscriptionKind kind) { kind_ = std::move(kind); }
   const SubscriptionKind& kind() const { return kind_; }
   void set_counters(std::shared_ptr<StreamCounters> c) { counters_ = std::move(c); }
+  /// The session that opened the stream (set before it is added to a hub): a delivered frame
+  /// is a sign of its life, and the idle reaper ends its streams (WorldHub::end_session).
+  void set_owner(std::uint64_t session, std::shared_ptr<SessionActivity> activity) {
+    owner_ = session;
+    activity_ = std::move(activity);
+  }
+  std::uint64_t owner() const { return owner_; }
+  bool owner_closed() const { return activity_ && activity_->closed(); }
 
   /// Tick thread: queue a frame (dropping the oldest when full).  Returns true when the stream
   /// is idle and needs kick() to start sending (once, until kick() runs).
@@ -74,6 +83,8 @@ class FrameStream {
 
   SubscriptionKind kind_;
   std::shared_ptr<StreamCounters> counters_;
+  std::uint64_t owner_ = 0;
+  std::shared_ptr<SessionActivity> activity_;
   const bool wrap_for_play_;
 
   mutable std::mutex mutex_;

@@ -28,6 +28,7 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* FramesReactor::start(ServerState& st
                         r->hub_);
   if (status.ok()) {
     r->set_kind(std::move(kind));
+    r->set_owner(session->id, session->activity);
     status = r->hub_->add(r);
   }
   if (!status.ok()) {

@@ -35,6 +35,7 @@ grpc::Status PlayReactor::join(const v1::PlayJoin& j) {
       join_world(state_, *session_, j.world_id(), j.subscription(), "join.subscription", kind, hub);
   if (!s.ok()) return s;
   set_kind(std::move(kind));
+  set_owner(session_->id, session_->activity);
   // self_ is the owning pointer; the hub shares it.
   if (s = hub->add(self_); !s.ok()) return s;
   hub_ = std::move(hub);
@@ -63,7 +64,11 @@ v1::PlayCommandResult PlayReactor::run(const v1::PlayCommand& cmd) {
   v1::PlayCommandResult out;
   out.set_request_id(cmd.request_id());
   grpc::Status s;
-  if (!session_->limiter.try_acquire()) {
+  session_->activity->touch();
+  if (session_->activity->closed()) {
+    // The stream outlived its session (CloseSession, or closed idle): it commands nothing.
+    s = session_closed(session_->id);
+  } else if (!session_->limiter.try_acquire()) {
     s = request_rate_exceeded(session_->id, state_.options().max_requests_per_second,
                               state_.options().max_request_burst);
   } else {

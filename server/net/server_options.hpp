@@ -22,6 +22,9 @@ struct ServerOptions {
   int max_worlds = 256;
   int max_sessions = 4096;
   int max_sessions_per_client = 256;  // open at once from one client address
+  // A session with no request (and no frame delivered to one of its streams) for this long is
+  // closed (session_reaper.hpp); 0: never.
+  double session_idle_seconds = 600.0;
   int subscriber_queue_frames = 8;  // frames a subscriber may fall behind before losing some
 
   std::string auth_secret;                // empty: no secret needed to open a session

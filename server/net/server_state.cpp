@@ -61,6 +61,7 @@ std::shared_ptr<Session> ServerState::authenticate(const grpc::ServerContextBase
     return nullptr;
   }
   status = grpc::Status::OK;
+  s->second->activity->touch();
   return s->second;
 }
 

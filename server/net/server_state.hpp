@@ -14,14 +14,15 @@
 #include <unordered_map>
 
 #include "core/world/action_catalog.hpp"
-#include "core/world/character_factory.hpp"
 #include "core/world/action_libraries.hpp"
+#include "core/world/character_factory.hpp"
 #include "core/world/character_synth.hpp"
 #include "core/world/model_library.hpp"
 #include "core/world/tick_loop.hpp"
 #include "net/command_recorder.hpp"
 #include "net/rate_limiter.hpp"
 #include "net/server_options.hpp"
+#include "net/session_activity.hpp"
 #include "net/world_hub.hpp"
 
 namespace kinedyn::net {
@@ -35,6 +36,8 @@ struct Session {
   std::string client;  // the peer's address without its port (client_address.hpp)
   RateLimiter limiter;
   int characters = 0;  // alive or queued, over all worlds (guarded by ServerState::mutex)
+  // Touched by every authenticated request and by frames its streams deliver.
+  std::shared_ptr<SessionActivity> activity = std::make_shared<SessionActivity>();
 
   Session(SessionId i, std::string t, std::string name, double rate, double burst)
       : id(i), token(std::move(t)), client_name(std::move(name)), limiter(rate, burst) {}
@@ -89,7 +92,7 @@ class ServerState {
   // Thread-safe on their own.
   world::ModelLibrary models;
   world::ActionCatalog actions;
-  world::CharacterFactory factory;  // clips and garments of spawned characters
+  world::CharacterFactory factory;          // clips and garments of spawned characters
   world::ActionLibraries action_libraries;  // the actions each model's characters play (3.3)
   world::ThreadPool pool;
   world::TickLoop loop;

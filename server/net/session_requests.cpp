@@ -98,6 +98,11 @@ grpc::Status close_session(ServerState& st, const Session& session, const v1::Cl
   std::vector<world::CharacterId> own_characters;
   {
     std::lock_guard<std::mutex> lock(st.mutex);
+    // From here on the token is unknown, and a request of this session already past its
+    // authentication (or a command on one of its Play streams) creates nothing: Spawn,
+    // CreateWorld and joining a stream check the flag under this lock.
+    session.activity->close();
+    st.sessions.erase(session.token);
     for (auto& [id, w] : st.worlds)
       if (w.owner == session.id) own_worlds.push_back(id);
   }

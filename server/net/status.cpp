@@ -1,6 +1,7 @@
 #include "net/status.hpp"
 
 #include <sstream>
+#include <string>
 
 namespace kinedyn::net {
 
@@ -9,6 +10,10 @@ grpc::Status request_rate_exceeded(std::uint64_t session, double rate, int burst
   m << "request rate: session " << session << " is above " << rate << " requests/s (burst " << burst
     << ")";
   return resource_exhausted(m.str());
+}
+
+grpc::Status session_closed(std::uint64_t session) {
+  return unauthenticated("session " + std::to_string(session) + " is closed");
 }
 
 const char* status_code_name(grpc::StatusCode code) {

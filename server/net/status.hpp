@@ -38,6 +38,10 @@ inline grpc::Status internal_error(std::string m) {
 /// the same): "request rate: session 3 is above 2000 requests/s (burst 4000)".
 grpc::Status request_rate_exceeded(std::uint64_t session, double rate, int burst);
 
+/// UNAUTHENTICATED for a request of a session that closed while it ran (CloseSession or the
+/// idle reaper): "session 3 is closed".
+grpc::Status session_closed(std::uint64_t session);
+
 /// "INVALID_ARGUMENT" etc., for logs.
 const char* status_code_name(grpc::StatusCode code);
 

@@ -20,6 +20,9 @@ WorldHub::WorldHub(world::WorldId id, int max_subscribers, std::shared_ptr<Frame
 grpc::Status WorldHub::add(const std::shared_ptr<FrameStream>& stream) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (closed_) return not_found("world_id: world " + std::to_string(id_) + " has closed");
+  // Its session may have closed since join_world: end_session, which ends the session's streams
+  // under this lock, runs after the flag is set, so a stream is either ended by it or refused.
+  if (stream->owner_closed()) return session_closed(stream->owner());
   if (static_cast<int>(members_.size()) >= max_subscribers_)
     return resource_exhausted("subscribers per world: world " + std::to_string(id_) + " has " +
                               std::to_string(members_.size()) + " of " +
@@ -60,6 +63,18 @@ int WorldHub::end_all(const grpc::Status& status) {
   }
   for (auto& m : members) m.stream->end(status);
   return static_cast<int>(members.size());
+}
+
+int WorldHub::end_session(std::uint64_t owner, const grpc::Status& status) {
+  std::vector<std::shared_ptr<FrameStream>> ending;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const Member& m : members_)
+      if (m.stream->owner() == owner) ending.push_back(m.stream);
+  }
+  // Each leaves the hub from its own OnDone (remove), as a cancelled stream does.
+  for (auto& s : ending) s->end(status);
+  return static_cast<int>(ending.size());
 }
 
 int WorldHub::subscribers() const {

@@ -29,6 +29,8 @@ class WorldHub : public world::FrameListener {
   void remove(const FrameStream* stream);
   /// Ends every stream with `status` and refuses new ones; returns how many were ended.
   int end_all(const grpc::Status& status);
+  /// Ends the streams session `owner` opened with `status`; returns how many.
+  int end_session(std::uint64_t owner, const grpc::Status& status);
 
   void on_frame(const world::World& world) override;
 

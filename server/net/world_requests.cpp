@@ -64,6 +64,7 @@ grpc::Status create_world(ServerState& st, const Session& session,
   std::shared_ptr<WorldHub> hub;
   {
     std::lock_guard<std::mutex> lock(st.mutex);
+    if (session.activity->closed()) return session_closed(session.id);
     if (static_cast<int>(st.worlds.size()) >= o.max_worlds)
       return resource_exhausted("worlds: " + std::to_string(o.max_worlds) + " exist, the limit");
     const world::WorldId id = st.next_world++;
@@ -130,12 +131,13 @@ grpc::Status close_world(ServerState& st, const Session& session, const v1::Clos
   return grpc::Status::OK;
 }
 
-grpc::Status join_world(ServerState& st, const Session&, std::uint32_t world_id,
+grpc::Status join_world(ServerState& st, const Session& session, std::uint32_t world_id,
                         const v1::Subscription& subscription, const char* field,
                         SubscriptionKind& kind, std::shared_ptr<WorldHub>& hub) {
   if (grpc::Status s = parse_subscription(subscription, field, kind); !s.ok()) return s;
   if (st.shutting_down()) return unavailable("server shutting down");
   std::lock_guard<std::mutex> lock(st.mutex);
+  if (session.activity->closed()) return session_closed(session.id);
   WorldEntry* w = nullptr;
   if (grpc::Status s = find_world_locked(st, world_id, w); !s.ok()) return s;
   for (world::CharacterId id : kind.characters) {
