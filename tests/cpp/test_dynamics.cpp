@@ -383,3 +383,24 @@ TEST(DynamicsInput, FlatVectorsPickTheBaseFromTheSize) {
                                 Base::Floating, ws),
                Error);
 }
+
+TEST(InverseDynamics, ReusedWorkspaceSeesALoadAttachedBetweenCallsOnTheSamePose) {
+  // The segment inertias are kept between calls on the same positions (update_segment_inertias);
+  // a load attached to the same BodyLoads in between must still count.
+  const Model& m = test::humanoid();
+  std::mt19937 rng(23);
+  const BodyState s = test::random_state(m, rng);
+  const BodyAcceleration a = random_acceleration(m, rng);
+  DynamicsWorkspace reused(m);
+  BodyLoads loads(m);
+  const Eigen::VectorXd bare = inverse_dynamics(m, s, a, &loads, Base::Floating, reused);
+  loads.add_load(m, Load{m.find_segment("l_hand"), 4.0, Vec3(0.0, -0.08, 0.0)});
+  const Eigen::VectorXd loaded = inverse_dynamics(m, s, a, &loads, Base::Floating, reused);
+  DynamicsWorkspace fresh(m);
+  const Eigen::VectorXd expected = inverse_dynamics(m, s, a, &loads, Base::Floating, fresh);
+  EXPECT_EQ(loaded, expected);  // bitwise: the same computation
+  EXPECT_GT((loaded - bare).norm(), 1.0);
+  loads.clear_loads(m);
+  EXPECT_EQ(inverse_dynamics(m, s, a, &loads, Base::Floating, reused), bare);
+  EXPECT_EQ(inverse_dynamics(m, s, a, nullptr, Base::Floating, reused), bare);
+}

@@ -56,6 +56,7 @@ DynamicsWorkspace::DynamicsWorkspace(const Model& model)
 
   com.assign(ns, Vec3(0.0));
   inertia.assign(ns, Mat3(0.0));
+  inertia_bodies.assign(ns, MassProperties{});
   joint_force.assign(ns, Vec3(0.0));
   joint_moment.assign(ns, Vec3(0.0));
   subtree_mass.assign(ns, 0.0);

@@ -39,6 +39,13 @@ struct DynamicsWorkspace {
   // Per segment, world frame, with loads: centre of mass and central inertia R I Rᵀ.
   std::vector<Vec3> com;
   std::vector<Mat3> inertia;
+  // What com and inertia were last computed from: the positions of kin (their serial) and the
+  // segments' mass properties with loads, so that update_segment_inertias does not compute them
+  // again for the same inputs (inverse dynamics, the ZMP and the mass matrix of one step all
+  // ask for them).
+  std::uint64_t inertia_positions_serial = 0;  // 0: never computed
+  bool inertia_loaded = false;                 // computed with loads (inertia_bodies)
+  std::vector<MassProperties> inertia_bodies;
 
   // Newton–Euler (inverse_dynamics.hpp): per segment the force and the moment about the segment
   // origin that its parent exerts on its subtree through the joint.

@@ -1,5 +1,8 @@
 #include "core/dynamics/inverse_dynamics.hpp"
 
+#include <algorithm>
+#include <cstring>
+
 #include "core/dynamics/input_checks.hpp"
 #include "core/kinematics/kinematics_cache.hpp"
 
@@ -68,6 +71,18 @@ const BodyState& effective_state(const BodyState& state, Base base, DynamicsWork
 
 void update_segment_inertias(const Model& model, const BodyLoads* loads, DynamicsWorkspace& ws) {
   const Kinematics& k = ws.kin;
+  // Same positions (serial) and same bodies: a load attached or released in between changes
+  // loads->effective, compared bitwise; without loads the bodies are the immutable model's.
+  const size_t n = model.segments.size();
+  const bool same_bodies =
+      loads ? ws.inertia_loaded && loads->effective.size() == n &&
+                  std::memcmp(loads->effective.data(), ws.inertia_bodies.data(),
+                              n * sizeof(MassProperties)) == 0
+            : !ws.inertia_loaded;
+  if (ws.inertia_positions_serial == k.positions_serial && same_bodies) return;
+  ws.inertia_positions_serial = k.positions_serial;
+  ws.inertia_loaded = loads != nullptr;
+  if (loads) std::copy(loads->effective.begin(), loads->effective.end(), ws.inertia_bodies.begin());
   for (int i = 0; i < model.segment_count(); ++i) {
     const MassProperties& b = segment_body(model, loads, i);
     const Mat3& r = k.rotation[i];

@@ -1,5 +1,6 @@
 #include "core/kinematics/forward_kinematics.hpp"
 
+#include <atomic>
 #include <cmath>
 
 namespace kinedyn {
@@ -18,7 +19,18 @@ BodyAcceleration BodyAcceleration::zero(const Model& model) {
   return a;
 }
 
-Kinematics::Kinematics(const Model& model) : stamp(model) {
+std::uint64_t next_positions_serial() {
+  static std::atomic<std::uint64_t> next_block{1};
+  constexpr std::uint64_t kBlock = std::uint64_t(1) << 32;
+  thread_local std::uint64_t next = 0, end = 0;
+  if (next == end) {
+    next = next_block.fetch_add(1, std::memory_order_relaxed) * kBlock;
+    end = next + kBlock;
+  }
+  return next++;
+}
+
+Kinematics::Kinematics(const Model& model) : stamp(model), positions_serial(next_positions_serial()) {
   const size_t n = model.segments.size();
   rotation.assign(n, Mat3(1.0));
   origin.assign(n, Vec3(0.0));
@@ -53,54 +65,104 @@ Mat3 joint_rotation(const Model& model, int segment, const Kinematics& k) {
   return r;
 }
 
-void forward_kinematics(const Model& model, const BodyState& state, Kinematics& out) {
-  out.stamp.positions = out.stamp.velocities = out.stamp.accelerations = false;
-  const int n = model.segment_count();
-  out.rotation[0] = to_mat3(state.root_orientation);
-  out.origin[0] = state.root_position;
+namespace {
+
+// One segment's frame from its parent's and its joint angles (the body of the positions pass).
+inline void place_segment(const Model& model, const BodyState& state, int i, Kinematics& out) {
+  const Segment& s = model.segments[i];
+  const Mat3& rp = out.rotation[s.parent];
+  out.origin[i] = out.origin[s.parent] + rp * s.joint_offset;
+  Mat3 r = rp;
+  for (int k = 0; k < s.dof_count; ++k) {
+    const int d = s.first_dof + k;
+    const int a = static_cast<int>(model.dofs[d].axis);
+    out.dof_axis[d] = r[a];  // the axis column of the frame it turns in
+    const double c = std::cos(state.q[d]), sn = std::sin(state.q[d]);
+    out.dof_cos[d] = c;
+    out.dof_sin[d] = sn;
+    r = rotate_about_axis(r, model.dofs[d].axis, c, sn);
+  }
+  out.rotation[i] = r;
+  out.com[i] = out.origin[i] + r * s.body.com;
+}
+
+// The whole-body centre of mass, summed in segment order (the same sum, bit for bit, whether
+// every segment was placed or only some).
+inline void sum_body_com(const Model& model, Kinematics& out) {
   double mass = model.segments[0].body.mass;
-  out.com[0] = out.origin[0] + out.rotation[0] * model.segments[0].body.com;
   Vec3 weighted = out.com[0] * mass;
-  for (int i = 1; i < n; ++i) {
-    const Segment& s = model.segments[i];
-    const Mat3& rp = out.rotation[s.parent];
-    out.origin[i] = out.origin[s.parent] + rp * s.joint_offset;
-    Mat3 r = rp;
-    for (int k = 0; k < s.dof_count; ++k) {
-      const int d = s.first_dof + k;
-      const int a = static_cast<int>(model.dofs[d].axis);
-      out.dof_axis[d] = r[a];  // the axis column of the frame it turns in
-      const double c = std::cos(state.q[d]), sn = std::sin(state.q[d]);
-      out.dof_cos[d] = c;
-      out.dof_sin[d] = sn;
-      r = rotate_about_axis(r, model.dofs[d].axis, c, sn);
-    }
-    out.rotation[i] = r;
-    out.com[i] = out.origin[i] + r * s.body.com;
-    mass += s.body.mass;
-    weighted += out.com[i] * s.body.mass;
+  for (int i = 1; i < model.segment_count(); ++i) {
+    mass += model.segments[i].body.mass;
+    weighted += out.com[i] * model.segments[i].body.mass;
   }
   out.body_mass = mass;
   out.body_com = weighted / mass;
 }
 
+}  // namespace
+
+void forward_kinematics(const Model& model, const BodyState& state, Kinematics& out) {
+  out.stamp.positions = out.stamp.velocities = out.stamp.accelerations = false;
+  out.positions_serial = next_positions_serial();
+  out.rotation[0] = to_mat3(state.root_orientation);
+  out.origin[0] = state.root_position;
+  out.com[0] = out.origin[0] + out.rotation[0] * model.segments[0].body.com;
+  for (int i = 1; i < model.segment_count(); ++i) place_segment(model, state, i, out);
+  sum_body_com(model, out);
+}
+
+void refresh_forward_kinematics(const Model& model, const BodyState& state,
+                                std::vector<unsigned char>& moved, Kinematics& out) {
+  out.stamp.positions = out.stamp.velocities = out.stamp.accelerations = false;
+  out.positions_serial = next_positions_serial();
+  // Topological order: a parent is settled before its children, so one pass spreads the marks.
+  for (int i = 1; i < model.segment_count(); ++i) {
+    moved[i] = moved[i] || moved[model.segments[i].parent];
+    if (moved[i]) place_segment(model, state, i, out);
+  }
+  sum_body_com(model, out);
+}
+
+namespace {
+
+// One segment's velocities from its parent's (the body of the velocities pass).
+inline void move_segment(const Model& model, const BodyState& state, int i, Kinematics& out) {
+  const Segment& s = model.segments[i];
+  const Vec3& wp = out.angular_velocity[s.parent];
+  out.linear_velocity[i] =
+      out.linear_velocity[s.parent] + glm::cross(wp, out.origin[i] - out.origin[s.parent]);
+  Vec3 w = wp;
+  for (int k = 0; k < s.dof_count; ++k) {
+    const int d = s.first_dof + k;
+    out.dof_frame_angular_velocity[d] = w;
+    w += out.dof_axis[d] * state.qd[d];
+  }
+  out.angular_velocity[i] = w;
+}
+
+}  // namespace
+
 void forward_velocities(const Model& model, const BodyState& state, Kinematics& out) {
   out.stamp.velocities = out.stamp.accelerations = false;
   out.angular_velocity[0] = state.root_angular_velocity;
   out.linear_velocity[0] = state.root_linear_velocity;
-  for (int i = 1; i < model.segment_count(); ++i) {
-    const Segment& s = model.segments[i];
-    const Vec3& wp = out.angular_velocity[s.parent];
-    out.linear_velocity[i] =
-        out.linear_velocity[s.parent] + glm::cross(wp, out.origin[i] - out.origin[s.parent]);
-    Vec3 w = wp;
-    for (int k = 0; k < s.dof_count; ++k) {
-      const int d = s.first_dof + k;
-      out.dof_frame_angular_velocity[d] = w;
-      w += out.dof_axis[d] * state.qd[d];
+  for (int i = 1; i < model.segment_count(); ++i) move_segment(model, state, i, out);
+}
+
+void forward_kinematics_of_chains(const Model& model, const BodyState& state,
+                                  const std::vector<unsigned char>& chains, Kinematics& out) {
+  out.stamp.positions = out.stamp.velocities = out.stamp.accelerations = false;
+  out.positions_serial = next_positions_serial();
+  out.rotation[0] = to_mat3(state.root_orientation);
+  out.origin[0] = state.root_position;
+  out.com[0] = out.origin[0] + out.rotation[0] * model.segments[0].body.com;
+  out.angular_velocity[0] = state.root_angular_velocity;
+  out.linear_velocity[0] = state.root_linear_velocity;
+  for (int i = 1; i < model.segment_count(); ++i)
+    if (chains[i]) {
+      place_segment(model, state, i, out);
+      move_segment(model, state, i, out);
     }
-    out.angular_velocity[i] = w;
-  }
 }
 
 void forward_accelerations(const Model& model, const BodyState& state,

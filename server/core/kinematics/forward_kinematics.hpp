@@ -33,10 +33,32 @@ struct Kinematics {
 
   // The inputs of the passes above, for kinematics_cache.hpp.
   KinematicsStamp stamp;
+  // Names the positions held: a new value, unique in the process, each time a positions pass
+  // writes them (a copy of a Kinematics holds the same positions and the same serial).  What is
+  // derived from the positions alone keys on it (update_segment_inertias).  Never 0.
+  std::uint64_t positions_serial = 0;
 };
+
+/// A fresh positions serial (per thread blocks of a process-wide counter: no contention).
+std::uint64_t next_positions_serial();
 
 /// Positions: rotation, origin, com, dof_axis, body_com.
 void forward_kinematics(const Model& model, const BodyState& state, Kinematics& out);
+
+/// Positions again after only some joint angles changed, the root unchanged: the segments
+/// marked in `moved` (one flag per segment, `moved[0]` false) and their descendants are placed
+/// anew, then body_com; the marks are spread to the descendants.  Bitwise the result of
+/// forward_kinematics for `state` when `out` held the positions of a state that differs from it
+/// only in the joint angles of marked segments.
+void refresh_forward_kinematics(const Model& model, const BodyState& state,
+                                std::vector<unsigned char>& moved, Kinematics& out);
+
+/// Positions and velocities of the root and of the segments marked in `chains` only, a set
+/// closed under parents (each marked segment's parent is the root or marked): what limb targets
+/// need of a desired pose (tracking_control.cpp).  The other segments' values and body_com are
+/// left as they were; the marked ones are bitwise those of the whole passes.
+void forward_kinematics_of_chains(const Model& model, const BodyState& state,
+                                  const std::vector<unsigned char>& chains, Kinematics& out);
 
 /// Velocities (after forward_kinematics with the same state).
 void forward_velocities(const Model& model, const BodyState& state, Kinematics& out);

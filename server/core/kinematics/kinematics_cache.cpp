@@ -7,7 +7,8 @@ namespace kinedyn {
 KinematicsStamp::KinematicsStamp(const Model& m)
     : pose(7 + m.dof_count(), 0.0),
       rates(6 + m.dof_count(), 0.0),
-      acceleration(6 + m.dof_count(), 0.0) {}
+      acceleration(6 + m.dof_count(), 0.0),
+      moved(m.segments.size(), 0) {}
 
 namespace {
 
@@ -42,6 +43,24 @@ bool same_pose(const KinematicsStamp& k, const BodyState& s) {
          in.same(s.q.data(), sizeof(double) * s.q.size());
 }
 
+// With positions recorded for a state with the same root as `s`: marks in k.moved the
+// segments whose joint angles differ from the recorded ones and says whether any does not
+// (false: the root differs, nothing is marked).
+bool mark_moved_segments(const Model& model, KinematicsStamp& k, const BodyState& s) {
+  Inputs in(k.pose);
+  if (!fits(k.pose, 7, s.q) || !in.same(&s.root_position, sizeof(Vec3)) ||
+      !in.same(&s.root_orientation, sizeof(Quat)))
+    return false;
+  const double* recorded = k.pose.data() + 7;
+  k.moved[0] = 0;
+  for (int i = 1; i < model.segment_count(); ++i) {
+    const Segment& seg = model.segments[i];
+    k.moved[i] = std::memcmp(recorded + seg.first_dof, s.q.data() + seg.first_dof,
+                             sizeof(double) * seg.dof_count) != 0;
+  }
+  return true;
+}
+
 bool same_rates(const KinematicsStamp& k, const BodyState& s) {
   Inputs in(const_cast<std::vector<double>&>(k.rates));
   return fits(k.rates, 6, s.qd) && in.same(&s.root_linear_velocity, sizeof(Vec3)) &&
@@ -60,8 +79,17 @@ bool same_acceleration(const KinematicsStamp& k, const BodyAcceleration& a) {
 
 void cached_forward_kinematics(const Model& model, const BodyState& state, Kinematics& out) {
   KinematicsStamp& k = out.stamp;
-  if (k.positions && k.model == &model && same_pose(k, state)) return;
-  forward_kinematics(model, state, out);  // clears the flags
+  if (k.positions && k.model == &model) {
+    if (same_pose(k, state)) return;
+    // Only joint angles changed (a limb re-solved onto its anchor, say): the segments they
+    // move, and nothing else, are placed anew; bitwise what the whole pass would give.
+    if (k.moved.size() == model.segments.size() && mark_moved_segments(model, k, state))
+      refresh_forward_kinematics(model, state, k.moved, out);  // clears the flags
+    else
+      forward_kinematics(model, state, out);
+  } else {
+    forward_kinematics(model, state, out);  // clears the flags
+  }
   if (!fits(k.pose, 7, state.q)) return;  // another model's size: computed, not recorded
   Inputs in(k.pose);
   in.put(&state.root_position, sizeof(Vec3));

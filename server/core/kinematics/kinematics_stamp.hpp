@@ -21,6 +21,7 @@ struct KinematicsStamp {
   std::vector<double> pose;          // root position (3), orientation (4), q (n)
   std::vector<double> rates;         // root linear and angular velocity (6), q̇ (n)
   std::vector<double> acceleration;  // root linear and angular (6), q̈ (n)
+  std::vector<unsigned char> moved;  // per segment: scratch of the partial positions pass
 };
 
 }  // namespace kinedyn
