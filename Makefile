@@ -133,7 +133,8 @@ bench: build
 	@for b in $(BUILD)/bench_*; do \
 	  [ -x "$$b" ] || continue; name=$$(basename $$b); echo "== $$name"; \
 	  $$b --benchmark_out=$(BUILD)/bench/$$name.json --benchmark_out_format=json \
-	      --benchmark_repetitions=5 --benchmark_report_aggregates_only=true || exit 1; \
+	      --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
+	      --benchmark_report_aggregates_only=true || exit 1; \
 	done
 
 bench-compare: build

@@ -2,8 +2,15 @@
 // 2.6 stepped frame by frame, tracking control only, and with dynamic control under the 15 kg
 // load of condition (c).  Goal on this machine: median <= 15 µs, max <= 60 µs per step.  The
 // run restarts from the clip's first frame every 89 steps (the restart is not timed).
+//
+// Each step is timed by this thread's CPU clock (as the squat scenario's step_us is), not the
+// wall clock: on a shared 2-core machine a wall-clock step is mostly the time the OS gave other
+// processes, and its maximum is a preemption, not the step.  The reported time is that CPU time
+// per step; the counter max_us is the slowest single step of the run.
 #include <benchmark/benchmark.h>
+#include <time.h>
 
+#include <algorithm>
 #include <string>
 
 #include "core/action/keyframed_action.hpp"
@@ -13,6 +20,12 @@
 namespace {
 
 using namespace kinedyn;
+
+double thread_cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 const Model& humanoid() {
   static const Model m = load_model_file(kinedyn::data_dir() + "/models/humanoid.json");
@@ -48,16 +61,20 @@ void run(benchmark::State& st, bool dynamic_control, double load_kg) {
   ClipSample smp = ClipSample::for_clip(clip);
   restart(m, clip, load_kg, smp, sim);
   int frame = 0;
+  double max_seconds = 0.0;
   for (auto _ : st) {
+    const double start = thread_cpu_seconds();
     simulate_step(m, clip, settings, sim, ws);
     benchmark::DoNotOptimize(sim.body.q.data());
+    const double step = thread_cpu_seconds() - start;
+    st.SetIterationTime(step);
+    max_seconds = std::max(max_seconds, step);
     if (++frame == clip.frame_count - 1) {
-      st.PauseTiming();
       restart(m, clip, load_kg, smp, sim);
       frame = 0;
-      st.ResumeTiming();
     }
   }
+  st.counters["max_us"] = 1e6 * max_seconds;
 }
 
 void BM_CharacterStep_TrackingOnly(benchmark::State& st) { run(st, false, 0.0); }
@@ -66,7 +83,7 @@ void BM_CharacterStep_DynamicControl_19kg(benchmark::State& st) { run(st, true, 
 
 }  // namespace
 
-BENCHMARK(BM_CharacterStep_TrackingOnly)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CharacterStep_DynamicControl_15kg)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CharacterStep_TrackingOnly)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CharacterStep_DynamicControl_15kg)->UseManualTime()->Unit(benchmark::kMicrosecond);
 // Many stressed joints and the figure tipping over: the expensive case of Table 2.1.
-BENCHMARK(BM_CharacterStep_DynamicControl_19kg)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CharacterStep_DynamicControl_19kg)->UseManualTime()->Unit(benchmark::kMicrosecond);
