@@ -20,7 +20,6 @@ from kinedyn.client.skeleton import Skeleton
 from kinedyn.server_process import LocalServer, server_binary
 
 SEGMENTS = 18  # data/models/humanoid.json
-NO_SYNTH = "synthesizer not available yet"  # the server's answer before the synthesizer runs
 
 
 @pytest.fixture(scope="module")
@@ -143,17 +142,16 @@ def test_spawn_act_push_show_in_the_stream(client):
     assert actions["deepmimic_punch"] == "clips" and actions["punch"] == actions["squat"] == "actions"
     # The synthesizer takes a punch from the still posture, and the stream shows it start.
     decision = client.request_action(me.character_id, "punch", "BLEND", "IMMEDIATE")
-    if decision.reason == NO_SYNTH:  # until the server's RequestAction reaches the world's synthesizer
-        assert not decision and decision.start_tick == 0
-    else:
-        assert decision.accepted and decision.reason == "", decision
-        seen, started = events_until(stream, lambda e: e.kind == "ACTION_STARTED" and e.action == "punch")
-        assert started.character_id == me.character_id and started.tick == decision.start_tick
-        assert "ACTION_REJECTED" not in [e.kind for e in seen]
-        # Another punch after the current one is answered at once: accepted, or the reason.
-        again = client.request_action(me.character_id, "punch", "CONNECT", "AFTER_CURRENT")
-        assert again.accepted or again.reason, again
+    assert decision.accepted and decision.reason == "", decision
+    seen, started = events_until(stream, lambda e: e.kind == "ACTION_STARTED" and e.action == "punch")
+    assert started.character_id == me.character_id and started.tick == decision.start_tick
+    assert "ACTION_REJECTED" not in [e.kind for e in seen]
+    # Another punch after the current one is answered at once: accepted, or the reason.
+    again = client.request_action(me.character_id, "punch", "CONNECT", "AFTER_CURRENT")
+    assert again.accepted or again.reason, again
 
+    chest = skel.segment_names.index("chest")
+    before = next(stream)  # a frame from before the push reaches the world
     tick = client.apply_impulse(me.character_id, "chest", (0.0, 0.0, -30.0), point=(0.0, 0.1, 0.0))
     f = frame_at(stream, tick)
     hit = [e for e in f.events if e.kind == "IMPULSE_RECEIVED"]
@@ -165,9 +163,17 @@ def test_spawn_act_push_show_in_the_stream(client):
     f = frame_at(stream, tick + 1)
     assert f.diagnostics[0].right_hand_load in (0.0, 4.0)
     assert client.release_load(me.character_id, "right")[1] == 4.0
-    later = frame_at(stream, tick + 15)
+    during = [frame_at(stream, tick + k) for k in range(1, 16)]
+    later = during[-1]
     pos2, rot2 = later.pose_of(me.character_id)
     assert np.isfinite(pos2).all() and np.allclose(np.linalg.norm(rot2, axis=1), 1.0, atol=1e-5)
+    # The push moved the figure: the chest went back along the impulse (world -z; about 10 cm
+    # within 5 ticks), against the punch, whose forward direction (heading 0.5 rad) would carry
+    # it +z; then the tracking brought it back (within a few cm by 16 ticks).
+    chest_z = [
+        skel.world_transforms(*fr.pose_of(me.character_id))[1][chest][2] for fr in [before, f, *during]
+    ]
+    assert min(chest_z) - chest_z[0] < -0.05 and abs(chest_z[-1] - chest_z[0]) < 0.03, chest_z
     stream.cancel()
     assert list(stream) == []  # a cancelled stream just ends
     client.close_world(world.world_id)
@@ -188,12 +194,9 @@ def test_a_rejected_request_carries_the_synthesizers_reason(client):
     for _ in range(12):
         events += [e for e in next(stream).events if e.kind == "ACTION_REJECTED"]
     reasons = replies + [e.detail for e in events]
-    if decisions[0].reason == NO_SYNTH:  # until RequestAction reaches the world's synthesizer
-        assert reasons == [NO_SYNTH] * 7 and not events
-    else:
-        assert reasons and all(r.startswith("queue_full") for r in reasons), reasons
-        assert all(e.action == "punch" and e.character_id == me.character_id for e in events)
-        assert decisions[0].accepted
+    assert reasons and all(r.startswith("queue_full") for r in reasons), reasons
+    assert all(e.action == "punch" and e.character_id == me.character_id for e in events)
+    assert decisions[0].accepted
     stream.cancel()
     client.close_world(w)
 
@@ -316,10 +319,7 @@ def test_cli_spawn_act_push_load(server, tmp_path):
     assert again["world"] == world  # the stored session and its world are reused
     code, out, _ = cli(*base, "act", cid, "kick", "--timing", "IMMEDIATE", "--retry")
     decision = json.loads(out)
-    if decision.get("reason") == NO_SYNTH:  # until RequestAction reaches the world's synthesizer
-        assert code == 1 and decision["retried"] and decision["first_reason"] == NO_SYNTH
-    else:
-        assert code == 0 and decision["accepted"] and decision["start_tick"] > 0
+    assert code == 0 and decision["accepted"] and decision["start_tick"] > 0
     # The moonwalk is no action: a clear error (status and the server's message), exit 2.
     code, _, err = cli(*base, "act", cid, "moonwalk")
     assert code == 2 and "NOT_FOUND" in err and "moonwalk" in err
@@ -387,13 +387,11 @@ def test_a_short_scripted_fight_writes_events_frames_and_its_gif(server, tmp_pat
     hit = next(r for r in lines if r["kind"] == "IMPULSE_RECEIVED")
     assert hit["name"] == "blue" and hit["vector"] == [0.0, 0.0, 30.0]
     requests = [r for r in lines if r["kind"] == "ACTION_REQUEST"]
-    if requests[0].get("reason") == NO_SYNTH:  # reported with the reason, retried with CONNECT, going on
-        assert [(r["transition"], r["accepted"], r["reason"]) for r in requests] == [
-            ("BLEND", False, NO_SYNTH), ("CONNECT", False, NO_SYNTH)]  # fmt: skip
-    else:
-        assert [(r["name"], r["transition"], r["accepted"]) for r in requests] == [("red", "BLEND", True)]
-        started = [r for r in lines if r["kind"] == "ACTION_STARTED"]
-        assert [(r["name"], r["action"], r["tick"]) for r in started] == [("red", "punch", requests[0]["start_tick"])]
+    assert [(r["name"], r["transition"], r["accepted"]) for r in requests] == [("red", "BLEND", True)]
+    started = [r for r in lines if r["kind"] == "ACTION_STARTED"]
+    assert [(r["name"], r["action"], r["tick"]) for r in started] == [
+        ("red", "punch", requests[0]["start_tick"])
+    ]
     failed = next(r for r in lines if r["kind"] == "COMMAND_FAILED")
     assert failed["status"] == "INVALID_ARGUMENT" and "wing" in failed["detail"]
     assert any("IMPULSE_RECEIVED" in p for p in printed)
