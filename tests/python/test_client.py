@@ -375,6 +375,10 @@ def test_a_short_scripted_fight_writes_events_frames_and_its_gif(server, tmp_pat
                  "timing": "IMMEDIATE", "retry": True},
                 {"at": 0.4, "character": "blue", "impulse": [0, 0, 30], "segment": "chest"},
                 {"at": 0.5, "character": "blue", "impulse": [0, 0, 1], "segment": "wing"},
+                # From still, a walk cannot be blended (its first frame lifts the left foot, 3.4.2):
+                # the server's reason is reported and the script retries with CONNECT.
+                {"at": 0.6, "character": "blue", "action": "deepmimic_walk", "transition": "BLEND",
+                 "timing": "AFTER_CURRENT", "retry": True},
             ],
         }
     )  # fmt: skip
@@ -387,11 +391,15 @@ def test_a_short_scripted_fight_writes_events_frames_and_its_gif(server, tmp_pat
     hit = next(r for r in lines if r["kind"] == "IMPULSE_RECEIVED")
     assert hit["name"] == "blue" and hit["vector"] == [0.0, 0.0, 30.0]
     requests = [r for r in lines if r["kind"] == "ACTION_REQUEST"]
-    assert [(r["name"], r["transition"], r["accepted"]) for r in requests] == [("red", "BLEND", True)]
-    started = [r for r in lines if r["kind"] == "ACTION_STARTED"]
-    assert [(r["name"], r["action"], r["tick"]) for r in started] == [
-        ("red", "punch", requests[0]["start_tick"])
+    assert [(r["name"], r["action"], r["transition"], r["accepted"]) for r in requests] == [
+        ("red", "punch", "BLEND", True),
+        ("blue", "deepmimic_walk", "BLEND", False),
+        ("blue", "deepmimic_walk", "CONNECT", True),
     ]
+    assert requests[1]["reason"].startswith("constraint_mismatch") and "left_foot" in requests[1]["reason"]
+    started = [r for r in lines if r["kind"] == "ACTION_STARTED" and r["name"] == "red"]
+    assert [(r["action"], r["tick"]) for r in started] == [("punch", requests[0]["start_tick"])]
+    assert any("deepmimic_walk (BLEND) REJECTED: constraint_mismatch" in p for p in printed)
     failed = next(r for r in lines if r["kind"] == "COMMAND_FAILED")
     assert failed["status"] == "INVALID_ARGUMENT" and "wing" in failed["detail"]
     assert any("IMPULSE_RECEIVED" in p for p in printed)
