@@ -198,12 +198,18 @@ fuzz: fuzz-build
 	done; echo "fuzz: $$n passed, 0 failed"
 
 # ---- hygiene -----------------------------------------------------------------------------
+# clang-format is a developer tool, not a build or test dependency: Debian's package clang-format.
+CLANG_FORMAT_CHECK = command -v clang-format >/dev/null || { echo "[lint] no clang-format; run:"; \
+  echo "  sudo apt-get install -y clang-format"; exit 1; }
+
 lint: $(VENV)/.installed
 	@$(VENV)/bin/ruff check clients tests tools
+	@$(CLANG_FORMAT_CHECK)
 	@clang-format --dry-run --Werror $$(git ls-files 'server/*.cpp' 'server/*.hpp' 'bindings/*.cpp' 'tests/cpp/*.cpp')
 
 format: $(VENV)/.installed
 	@$(VENV)/bin/ruff format clients tests tools
+	@$(CLANG_FORMAT_CHECK)
 	@clang-format -i $$(git ls-files 'server/*.cpp' 'server/*.hpp' 'bindings/*.cpp' 'tests/cpp/*.cpp')
 
 clean:
