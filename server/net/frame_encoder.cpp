@@ -84,41 +84,43 @@ v1::EventKind wire_event_kind(world::EventKind kind) {
 
 FrameEncoder::FrameEncoder(SubscriptionKind kind) : kind_(std::move(kind)) {}
 
+void FrameEncoder::append_pose(v1::PoseBlock* (v1::Frame::*add_block)(), const world::Character& c,
+                               const Vec3& root, const Quat* rotation, double bound) {
+  const bool quantized = kind_.encoding == v1::POSE_ENCODING_QUANTIZED;
+  const Model* model = c.model.get();
+  BlockCursor* cur = nullptr;
+  for (auto& k : cursors_)
+    if (k.model == model) cur = &k;
+  if (!cur) {
+    v1::PoseBlock* block = (frame_.*add_block)();
+    block->set_model(model->name);
+    block->set_segment_count(model->segment_count());
+    block->set_encoding(kind_.encoding);
+    if (quantized) block->set_position_bound(bound);
+    cursors_.push_back({model, block, 0, false});
+    cur = &cursors_.back();
+  }
+  cur->block->add_character_id_deltas(cur->any ? c.id - cur->last_id : c.id);
+  cur->last_id = c.id;
+  cur->any = true;
+  const int segs = model->segment_count();
+  const std::size_t rec = quantized ? quantized_pose_bytes(segs) : full_pose_bytes(segs);
+  std::string* data = cur->block->mutable_data();
+  const std::size_t at = data->size();
+  data->resize(at + rec);
+  auto* out = reinterpret_cast<unsigned char*>(data->data() + at);
+  if (quantized)
+    write_quantized_pose(root, rotation, segs, bound, out);
+  else
+    write_full_pose(root, rotation, segs, out);
+}
+
 void FrameEncoder::add_poses(const world::World& world) {
   if (kind_.encoding == v1::POSE_ENCODING_NONE) return;
-  const bool quantized = kind_.encoding == v1::POSE_ENCODING_QUANTIZED;
-  const double bound = world.settings().half_extent;
-  // One block per model, in order of first appearance; characters stay ascending by id inside
-  // each block because `selected_` is.
   cursors_.clear();
-  for (const Character* c : selected_) {
-    const Model* model = c->model.get();
-    BlockCursor* cur = nullptr;
-    for (auto& k : cursors_)
-      if (k.model == model) cur = &k;
-    if (!cur) {
-      v1::PoseBlock* block = frame_.add_poses();
-      block->set_model(model->name);
-      block->set_segment_count(model->segment_count());
-      block->set_encoding(kind_.encoding);
-      if (quantized) block->set_position_bound(bound);
-      cursors_.push_back({model, block, 0, false});
-      cur = &cursors_.back();
-    }
-    cur->block->add_character_id_deltas(cur->any ? c->id - cur->last_id : c->id);
-    cur->last_id = c->id;
-    cur->any = true;
-    const int segs = model->segment_count();
-    const std::size_t rec = quantized ? quantized_pose_bytes(segs) : full_pose_bytes(segs);
-    std::string* data = cur->block->mutable_data();
-    const std::size_t at = data->size();
-    data->resize(at + rec);
-    auto* out = reinterpret_cast<unsigned char*>(data->data() + at);
-    if (quantized)
-      write_quantized_pose(c->state.root_position, c->pose.rotation.data(), segs, bound, out);
-    else
-      write_full_pose(c->state.root_position, c->pose.rotation.data(), segs, out);
-  }
+  for (const Character* c : selected_)
+    append_pose(&v1::Frame::add_poses, *c, c->state.root_position, c->pose.rotation.data(),
+                world.settings().half_extent);
 }
 
 void FrameEncoder::add_events(const world::World& world) {
@@ -254,43 +256,17 @@ void FrameEncoder::add_garments(const world::World& world) {
 
 void FrameEncoder::add_targets(const world::World& world) {
   if (!kind_.target || kind_.encoding == v1::POSE_ENCODING_NONE) return;
-  const bool quantized = kind_.encoding == v1::POSE_ENCODING_QUANTIZED;
-  const double bound = world.settings().half_extent;
-  // As add_poses: one block per model in order of first appearance, ids ascending inside.
   cursors_.clear();
   for (const Character* c : selected_) {
     const Model* model = c->model.get();
-    BlockCursor* cur = nullptr;
-    for (auto& k : cursors_)
-      if (k.model == model) cur = &k;
-    if (!cur) {
-      v1::PoseBlock* block = frame_.add_targets();
-      block->set_model(model->name);
-      block->set_segment_count(model->segment_count());
-      block->set_encoding(kind_.encoding);
-      if (quantized) block->set_position_bound(bound);
-      cursors_.push_back({model, block, 0, false});
-      cur = &cursors_.back();
-    }
     world::TargetPoseWorkspace* ws = nullptr;
     for (auto& w : target_ws_)
       if (w.first == model) ws = &w.second;
     if (!ws) ws = &target_ws_.emplace_back(model, world::TargetPoseWorkspace{}).second;
     Vec3 root;
     world::target_pose(*c, *ws, root, target_rotation_);
-    cur->block->add_character_id_deltas(cur->any ? c->id - cur->last_id : c->id);
-    cur->last_id = c->id;
-    cur->any = true;
-    const int segs = model->segment_count();
-    const std::size_t rec = quantized ? quantized_pose_bytes(segs) : full_pose_bytes(segs);
-    std::string* data = cur->block->mutable_data();
-    const std::size_t at = data->size();
-    data->resize(at + rec);
-    auto* out = reinterpret_cast<unsigned char*>(data->data() + at);
-    if (quantized)
-      write_quantized_pose(root, target_rotation_.data(), segs, bound, out);
-    else
-      write_full_pose(root, target_rotation_.data(), segs, out);
+    append_pose(&v1::Frame::add_targets, *c, root, target_rotation_.data(),
+                world.settings().half_extent);
   }
 }
 

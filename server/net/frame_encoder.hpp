@@ -29,6 +29,11 @@ class FrameEncoder {
   void add_diagnostics();
   void add_garments(const world::World& world);
   void add_targets(const world::World& world);
+  /// Appends one character's pose record (root position, one rotation per segment) to the
+  /// block of its model among the blocks `add_block` creates (Frame.poses or Frame.targets):
+  /// one block per model in order of first appearance, ids ascending inside (as selected_ is).
+  void append_pose(v1::PoseBlock* (v1::Frame::*add_block)(), const world::Character& c,
+                   const Vec3& root, const Quat* rotation, double bound);
 
   SubscriptionKind kind_;
   v1::Frame frame_;
