@@ -36,3 +36,16 @@ def run_cli_json(*args, stdin=None):
 @pytest.fixture(scope="session")
 def repo():
     return REPO
+
+
+@pytest.fixture(scope="module")
+def server():
+    """The real kinedyn-server on an ephemeral loopback port, without the request-rate limit (the
+    tests send bursts); a module that needs other flags defines its own `server`."""
+    from kinedyn.server_process import LocalServer, server_binary
+
+    if not server_binary().exists():
+        pytest.fail(f"{server_binary()} not built (run `make build`, or set KINEDYN_BUILD_DIR)")
+    s = LocalServer("--max-request-rate", 100000, "--max-request-burst", 100000)
+    yield s
+    s.stop()

@@ -17,18 +17,8 @@ from kinedyn.client import Client, KinedynError, connect, decode_pose_block, deq
 from kinedyn.client.connection import Session
 from kinedyn.client.recording import read_frames
 from kinedyn.client.skeleton import Skeleton
-from kinedyn.server_process import LocalServer, server_binary
 
 SEGMENTS = 18  # data/models/humanoid.json
-
-
-@pytest.fixture(scope="module")
-def server():
-    if not server_binary().exists():
-        pytest.fail(f"{server_binary()} not built (run `make build`, or set KINEDYN_BUILD_DIR)")
-    s = LocalServer("--max-request-rate", 100000, "--max-request-burst", 100000)
-    yield s
-    s.stop()
 
 
 @pytest.fixture

@@ -11,20 +11,10 @@ from kinedyn import _core
 from kinedyn.client import connect
 from kinedyn.client.frames import oct_decode
 from kinedyn.paths import DATA_DIR
-from kinedyn.server_process import LocalServer, server_binary
 from kinedyn.viewer.wire import ModelInfo, quat_mul
 
 MODEL = DATA_DIR / "models" / "humanoid.json"
 DT = 1.0 / 30.0
-
-
-@pytest.fixture(scope="module")
-def server():
-    if not server_binary().exists():
-        pytest.fail(f"{server_binary()} not built (run `make build`, or set KINEDYN_BUILD_DIR)")
-    s = LocalServer("--max-request-rate", 100000, "--max-request-burst", 100000)
-    yield s
-    s.stop()
 
 
 @pytest.fixture(scope="module")

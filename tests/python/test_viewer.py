@@ -20,21 +20,11 @@ import pytest
 from conftest import REPO
 from kinedyn.client import connect
 from kinedyn.client.skeleton import Skeleton
-from kinedyn.server_process import LocalServer, server_binary
 from kinedyn.viewer.wire import segment_world_transforms, unpack
 
 WEB = REPO / "clients" / "web"
 MODEL = REPO / "data" / "models" / "humanoid.json"
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-
-
-@pytest.fixture(scope="module")
-def server():
-    if not server_binary().exists():
-        pytest.fail(f"{server_binary()} not built (run `make build`, or set KINEDYN_BUILD_DIR)")
-    s = LocalServer("--max-request-rate", 100000, "--max-request-burst", 100000)
-    yield s
-    s.stop()
 
 
 class Viewer:
