@@ -133,7 +133,8 @@ bench: build
 	@for b in $(BUILD)/bench_*; do \
 	  [ -x "$$b" ] || continue; name=$$(basename $$b); echo "== $$name"; \
 	  $$b --benchmark_out=$(BUILD)/bench/$$name.json --benchmark_out_format=json \
-	      --benchmark_repetitions=5 --benchmark_report_aggregates_only=true || exit 1; \
+	      --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
+	      --benchmark_report_aggregates_only=true || exit 1; \
 	done
 
 bench-compare: build
@@ -197,12 +198,18 @@ fuzz: fuzz-build
 	done; echo "fuzz: $$n passed, 0 failed"
 
 # ---- hygiene -----------------------------------------------------------------------------
+# clang-format is a developer tool, not a build or test dependency: Debian's package clang-format.
+CLANG_FORMAT_CHECK = command -v clang-format >/dev/null || { echo "[lint] no clang-format; run:"; \
+  echo "  sudo apt-get install -y clang-format"; exit 1; }
+
 lint: $(VENV)/.installed
 	@$(VENV)/bin/ruff check clients tests tools
+	@$(CLANG_FORMAT_CHECK)
 	@clang-format --dry-run --Werror $$(git ls-files 'server/*.cpp' 'server/*.hpp' 'bindings/*.cpp' 'tests/cpp/*.cpp')
 
 format: $(VENV)/.installed
 	@$(VENV)/bin/ruff format clients tests tools
+	@$(CLANG_FORMAT_CHECK)
 	@clang-format -i $$(git ls-files 'server/*.cpp' 'server/*.hpp' 'bindings/*.cpp' 'tests/cpp/*.cpp')
 
 clean:
