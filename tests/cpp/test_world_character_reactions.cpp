@@ -45,7 +45,29 @@ struct Fixture {
       if (e.kind == k) return &e;
     return nullptr;
   }
+  const CharacterEvent* first(EventKind k, const std::string& action) const {
+    for (const CharacterEvent& e : events)
+      if (e.kind == k && e.action && e.action->name == action) return &e;
+    return nullptr;
+  }
 };
+
+// A reactive action is an action like a requested one: ACTION_STARTED at the reaction's tick,
+// after its REACTION_STARTED, and the action it interrupted ends (value 1: interrupted).
+void expect_started_by_reaction(const Fixture& f, const std::string& action,
+                                const std::string& interrupted) {
+  const CharacterEvent* r = f.first(EventKind::ReactionStarted);
+  const CharacterEvent* s = f.first(EventKind::ActionStarted, action);
+  ASSERT_NE(r, nullptr);
+  ASSERT_NE(s, nullptr) << "no action_started for " << action;
+  EXPECT_EQ(s->tick, r->tick);
+  EXPECT_EQ(s->character, 1u);
+  EXPECT_GT(s, r);  // the cause first
+  const CharacterEvent* ended = f.first(EventKind::ActionEnded, interrupted);
+  ASSERT_NE(ended, nullptr);
+  EXPECT_EQ(ended->tick, r->tick);
+  EXPECT_EQ(ended->value, 1.0);
+}
 
 TEST(WorldCharacterReactions, APushOnThePelvisStartsAProtectiveStep) {
   Fixture f;
@@ -56,6 +78,7 @@ TEST(WorldCharacterReactions, APushOnThePelvisStartsAProtectiveStep) {
   EXPECT_EQ(e->tick, 4u);
   EXPECT_EQ(e->character, 1u);
   EXPECT_EQ(f.cs.state.current->name, "protective_step");
+  expect_started_by_reaction(f, "protective_step", "still");
 }
 
 TEST(WorldCharacterReactions, AHarderPushStartsTheFallBackward) {
@@ -67,12 +90,16 @@ TEST(WorldCharacterReactions, AHarderPushStartsTheFallBackward) {
   EXPECT_EQ(e->value, static_cast<double>(FallDirection::Backward));
   EXPECT_EQ(f.cs.state.current->name, "fall_backward");
   EXPECT_TRUE(f.cs.state.falling);
+  expect_started_by_reaction(f, "fall_backward", "still");
 }
 
 TEST(WorldCharacterReactions, StandingStillNothingHappens) {
   Fixture f;
   f.run(20, -1, 0.0);
   EXPECT_EQ(f.first(EventKind::ReactionStarted), nullptr);
+  // No reaction, no reactive action: nothing starts (the still the synthesizer was built
+  // with started before the first tick).
+  EXPECT_EQ(f.first(EventKind::ActionStarted), nullptr);
 }
 
 }  // namespace

@@ -79,9 +79,16 @@ def test_a_fallen_figure_comes_to_rest_then_stands_up_and_stays_up():
         heights.append(w.root_transform(cid)[0][1])
         regimes.append(w.diagnostics(cid)["regime"])
         actions.append(w.motion(cid)["action"])
-    kinds = [e["kind"] for e in w.events()]
+    events = w.events()
+    kinds = [e["kind"] for e in events]
     # Thrown down: the prepared fall (3.5.2), the figure on the floor when it has ended ...
     assert "fall" in kinds and "reaction_started" in kinds and "fell" in kinds
+    # ... each reactive action (the fall, then the stand-up) reported as it starts, at the tick of
+    # its reaction, like a requested action.
+    started = [(e["tick"], e["action"]) for e in events if e["kind"] == "action_started"]
+    reaction_ticks = [e["tick"] for e in events if e["kind"] == "reaction_started"]
+    assert started[0] == (reaction_ticks[0], "fall_backward")
+    assert [a for _, a in started][:2] == ["fall_backward", "stand_up_from_back"]
     assert min(heights) < 0.3
     # ... then, at rest, its stand-up with the ground holding it (the lying regime) ...
     first_lying = regimes.index("lying")

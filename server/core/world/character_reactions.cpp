@@ -9,6 +9,9 @@ void step_character_reactions(const Model& model, const PreparedReactions* prepa
   const ReactionCharacter c{&sim, &sim_ws, &synth.state, &synth.ws, &r.state, &r.progress, &r.ws};
   reaction_step(model, r.settings, prepared, synth.options, dt, c, r.last);
   append_reaction_events(r.last, id, tick, events);
+  // The reactive action (step, fall, recovery, stand-up) started through the synthesizer:
+  // action_started (and the interrupted action's action_ended) like any requested action's.
+  append_synth_events(synth, id, tick, events);
 }
 
 }  // namespace kinedyn::world

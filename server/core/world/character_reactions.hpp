@@ -21,9 +21,11 @@ struct CharacterReactions {
 };
 
 /// After simulate_step(dt): checks the reactions' conditions and starts what they decide
-/// through `synth`, then appends the reaction events to `events`.  `prepared` (the falls and
-/// stand-ups of the character's action library, prepared_reactions()) may be null: falls are
-/// then reported as refused.  No allocation except when a protective step's action is made.
+/// through `synth`, then appends the reaction events to `events`, followed by the synthesizer's
+/// events of the actions it started (action_started; action_ended of the one it interrupted).
+/// `prepared` (the falls and stand-ups of the character's action library, prepared_reactions()) may
+/// be null: falls are then reported as refused.  No allocation except when a protective step's
+/// action is made.
 void step_character_reactions(const Model& model, const PreparedReactions* prepared, double dt,
                               CharacterSimulation& sim, SimulationWorkspace& sim_ws,
                               CharacterSynth& synth, CharacterReactions& reactions, CharacterId id,

@@ -89,6 +89,12 @@ void step_character_synth(const Model& model, CharacterSynth& cs, const SynthReq
     if (!d.accepted) push(events, EventKind::ActionRejected, id, tick, r.action, d.reason, i);
   }
   synth::synthesizer_step(model, s, cs.ws, motion_time, cs.options);
+  append_synth_events(cs, id, tick, events);
+}
+
+void append_synth_events(CharacterSynth& cs, CharacterId id, Tick tick,
+                         std::vector<CharacterEvent>& events) {
+  synth::SynthesizerState& s = cs.state;
   for (int i = 0; i < s.event_count; ++i) {
     const synth::SynthEvent& e = s.events[i];
     const EventKind kind = e.kind == synth::SynthEventKind::Started    ? EventKind::ActionStarted

@@ -109,6 +109,13 @@ void step_character_synth(const Model& model, CharacterSynth& synth,
                           const SynthRequestInput* requests, int count, double& motion_time,
                           CharacterId id, Tick tick, std::vector<CharacterEvent>& events);
 
+/// Moves the synthesizer's pending events (ActionStarted, ActionEnded with value 1 when
+/// interrupted, ActionRejected) into `events` as the world's, and clears them.  The reaction
+/// generator starts its actions (3.5) through the synthesizer after simulate_step, so its
+/// events are appended then, at the same tick, as a requested action's are.
+void append_synth_events(CharacterSynth& synth, CharacterId id, Tick tick,
+                         std::vector<CharacterEvent>& events);
+
 /// After the step: publishes the snapshot request threads read.
 void publish_synth_snapshot(CharacterSynth& synth, double motion_time, Tick tick,
                             std::uint64_t requests_applied);
