@@ -300,6 +300,10 @@ py::dict diagnostics(const Character& c) {
   d["motion_time"] = c.sim.motion_time;
   d["clip"] = c.synth && c.synth->state.current ? c.synth->state.current->name : c.clip->name;
   d["clip_finished"] = clip_finished(c);
+  // Since the spawn, every tick a contact with another character acted (world.cpp).
+  d["figure_contact_ticks"] = c.contacts.contact_ticks;
+  d["figure_contact_impulse_ns"] = c.contacts.normal_impulse_sum;
+  d["figure_contact_impulse"] = to_np(c.contacts.impulse_sum);
   return d;
 }
 

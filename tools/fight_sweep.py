@@ -55,13 +55,16 @@ def main() -> int:
                     "max_root_speed",
                     "max_root_accel",
                     "collision_impulse_ns",
+                    "first_contact_impulse_ns",
+                    "min_zmp_margin_m",
                     "first_hit_tick",
                 )
             }
         )
         print(
             f"{d:.2f} m: {m['outcome']:<22} right {m['right_outcome']:<22} hit {m['collision_impulse_ns']:7.1f} N·s "
-            f"max |v| {m['max_root_speed']:.2f} m/s",
+            f"(first ticks {m['first_contact_impulse_ns']:5.1f}) max |v| {m['max_root_speed']:.3f} m/s "
+            f"max |a| {m['max_root_accel']:5.2f} m/s² min ZMP margin {m['min_zmp_margin_m'] or 0.0:+.3f} m",
             file=sys.stderr,
         )
     print("| distance (m) | outcome | runs |\n| --- | --- | --- |")

@@ -77,3 +77,27 @@ def test_transition_writes_well_formed_metrics(tmp_path):
     assert math.isfinite(m["max_joint_velocity_jump_deg_s"])
     assert m["rejected"] == []
     assert (out / "strip.png").stat().st_size > 1000
+
+
+def test_support_margin_is_signed_distance_to_the_polygon():
+    from kinedyn.world_scene import support_margin
+
+    square = [(0.0, 0.0, 0.0), (0.2, 0.0, 0.0), (0.2, 0.0, 0.3), (0.0, 0.0, 0.3)]
+    assert support_margin((0.05, 0.0, 0.15), square) == pytest.approx(0.05)
+    assert support_margin((0.1, 0.0, 0.29), square) == pytest.approx(0.01)
+    assert support_margin((0.1, 0.0, -0.04), square) == pytest.approx(-0.04)
+    assert math.isnan(support_margin((0.0, 0.0, 0.0), []))
+
+
+def test_fight_counts_every_tick_of_the_punchs_contacts():
+    # 0.5 m apart the jab's fist and forearm rest on the left figure's chest and head for some
+    # ticks: the persisting contacts push on after the first tick (measured 10.0 N·s in all,
+    # 3.6 N·s on the contacts' first ticks; docs/reactions.md).
+    from kinedyn.scenario_fight import fight_metrics, run_fight
+
+    _, run = run_fight(distance=0.5, frames=40)
+    m = fight_metrics(run, 0.5, "jab")
+    assert 0.0 < m["first_contact_impulse_ns"] < m["collision_impulse_ns"]
+    assert 5.0 < m["collision_impulse_ns"] < 15.0
+    assert m["first_contact_impulse_ns"] < 6.0
+    assert math.isfinite(m["min_zmp_margin_m"])

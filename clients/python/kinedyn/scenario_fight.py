@@ -10,8 +10,10 @@ tracking and dynamic control, simulator, reaction generator, collisions).
 
 DIR/metrics.json: `outcome` (`dynamic_control_only`, `protective_step` or `fall`: the left
 figure's first reaction), `events` (tick, character, kind, detail), `max_root_speed` and
-`max_root_accel` of the left figure (m/s, m/s², the quantities of eqs. 3.6 and 3.9), and the
-collision impulse the punch gave it.  DIR/strip.png: the frames side by side, the target
+`max_root_accel` of the left figure (m/s, m/s², the quantities of eqs. 3.6 and 3.9), the
+collision impulse the punch gave it (`collision_impulse_ns`: every tick of every contact;
+`first_contact_impulse_ns`: the contacts' first ticks only), and `min_zmp_margin_m`, its least
+ZMP margin inside the support polygon (negative: outside).  DIR/strip.png: the frames side by side, the target
 motion in orange under the generated one in white.
 """
 
@@ -71,6 +73,7 @@ def fight_metrics(run, distance: float, punch: str) -> dict:
         events.append({"tick": e["frame"], "character": character, "kind": e["kind"], "detail": e["detail"]})
     hits = [e for e in run["events"] if e["kind"] == "collision" and e["figure"] == LEFT]
     first_hit = min((e["frame"] for e in hits), default=None)
+    margins = [f["zmp_margin"] for f in left if math.isfinite(f["zmp_margin"])]
     return {
         "distance_m": distance,
         "punch": punch,
@@ -80,7 +83,13 @@ def fight_metrics(run, distance: float, punch: str) -> dict:
         "max_root_speed": float(max(f["root_speed"] for f in left)),
         "max_root_accel": float(max(f["root_acceleration"] for f in left)),
         "first_hit_tick": first_hit,
-        "collision_impulse_ns": float(sum(e["value"] for e in hits)),
+        # Every tick of every contact with the other figure (a fist held on the chest pushes
+        # on); the COLLISION events carry only each contact's first tick.
+        "collision_impulse_ns": float(left[-1]["figure_contact_impulse_ns"]) if left else 0.0,
+        "first_contact_impulse_ns": float(sum(e["value"] for e in hits)),
+        # The left figure's least ZMP margin inside its support polygon (m, < 0: outside, the
+        # simulator tips it about the MMP, 2.3.3).
+        "min_zmp_margin_m": float(min(margins)) if margins else None,
         "right_outcome": outcome_of(run["events"], RIGHT),
     }
 

@@ -14,7 +14,9 @@ frame's step.
 `run_world_scene` returns {"frames": [[figure dict per figure] per frame], "events": [...]}:
 each figure dict has `root_position`, `root_orientation`, `q`, `qd` (world), `desired` (the target
 motion now, same keys), `regime`, `fell`, `root_speed`, `root_acceleration` (the reaction
-check's |ṗ|, |p̈|), `foot_supporting` (right, left), `foot_anchor` (right, left: where the
+check's |ṗ|, |p̈|), `zmp_margin` (m, the output ZMP inside the support polygon, negative
+outside, NaN unsupported), `figure_contact_impulse_ns` (Σ normal impulse from contacts with
+other figures since the spawn, persisting contacts included), `foot_supporting` (right, left), `foot_anchor` (right, left: where the
 supporting feet are held, world), `action`, `motion_time`; each event has `frame`, `figure`,
 `kind`, `detail`, `value`.
 """
@@ -65,6 +67,28 @@ def _value(e) -> float:
     if e["kind"] == "collision":
         return float(e["value"])
     return 0.0
+
+
+def support_margin(point, polygon) -> float:
+    """The signed ground-plane distance (m) of `point` (x, y, z) inside the convex `polygon`
+    ((k, 3) vertices, y = 0): positive inside, negative outside (then minus the distance to the
+    nearest edge line, a lower bound of the distance to the polygon), NaN with no polygon."""
+    pts = np.asarray(polygon, dtype=float)[:, [0, 2]] if len(polygon) else np.zeros((0, 2))
+    if len(pts) < 3:
+        return float("nan")
+    p = np.array([point[0], point[2]], dtype=float)
+    centre = pts.mean(axis=0)
+    margin = np.inf
+    for a, b in zip(pts, np.roll(pts, -1, axis=0)):
+        e = b - a
+        length = np.linalg.norm(e)
+        if length == 0.0:
+            continue
+        n = np.array([e[1], -e[0]]) / length
+        if np.dot(centre - a, n) < 0.0:
+            n = -n  # inward
+        margin = min(margin, float(np.dot(p - a, n)))
+    return margin
 
 
 def run_world_scene(figures: list, frames: int, model: str = "humanoid", threads: int = 1) -> dict:
@@ -130,6 +154,10 @@ def run_world_scene(figures: list, frames: int, model: str = "humanoid", threads
                 desired=_state(m["desired"]),
                 regime=diag["regime"],
                 fell=diag["fell"],
+                zmp_margin=support_margin(diag["zmp"], diag["support_polygon"])
+                if diag["supported"]
+                else float("nan"),
+                figure_contact_impulse_ns=diag["figure_contact_impulse_ns"],
                 root_speed=m["root_speed"],
                 root_acceleration=m["root_acceleration"],
                 foot_supporting=(m["limb_supporting"][feet[0]], m["limb_supporting"][feet[1]]),

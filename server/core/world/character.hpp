@@ -68,6 +68,15 @@ struct InputRecord {
   std::uint64_t action_requests = 0;
 };
 
+/// Totals of the collision stage's contacts with other characters since the spawn (2.3.3: the
+/// impulses between figures), every tick a contact acts: the first tick of a contact (its
+/// COLLISION event) and the ticks it persists (a fist held against a chest pushes on).
+struct FigureContactRecord {
+  std::uint64_t contact_ticks = 0;  // contacts × ticks with a contact
+  double normal_impulse_sum = 0.0;  // Σ λ_n received, N·s
+  Vec3 impulse_sum{0.0};            // Σ impulse received (normal and friction), N·s, world
+};
+
 /// The pose a frame reports: per segment in model order, element 0 the root's world
 /// orientation, element i > 0 segment i's joint rotation relative to its parent.
 struct CharacterPose {
@@ -100,6 +109,7 @@ struct Character {
   std::unique_ptr<Garment> garment;  // null: none
   CharacterInputs inputs;
   InputRecord record;
+  FigureContactRecord contacts;
   CharacterPose pose;
   std::vector<CharacterEvent> events;  // this tick's, in the order they happened
   Tick spawn_tick = 0;

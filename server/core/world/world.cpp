@@ -217,6 +217,15 @@ void World::collide() {
     sync_from_world_state(c);
     wake(c);
   }
+  for (const Contact& k : collisions_.contacts()) {
+    if (k.figure_b == kGround) continue;
+    for (const int side : {k.figure_a, k.figure_b}) {
+      FigureContactRecord& r = figure_characters_[side]->contacts;
+      r.contact_ticks += 1;
+      r.normal_impulse_sum += k.normal_impulse;
+      r.impulse_sum += side == k.figure_a ? k.impulse : -k.impulse;
+    }
+  }
   // A new contact between two characters: a COLLISION event on each (the impulse may be zero
   // when they only overlapped and were moved apart).
   for (const Contact& k : collisions_.contacts()) {
