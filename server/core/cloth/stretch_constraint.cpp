@@ -13,7 +13,8 @@ void build_stretch_limits(const ClothModel& model, double max_stretch, StretchLi
   for (const ClothEdge& e : model.edges) {
     if (model.inv_mass[e.v[0]] + model.inv_mass[e.v[1]] == 0.0) continue;  // both ends pinned
     const double limit = scale * e.rest_length;
-    out.edges.push_back({e.v[0], e.v[1], limit, limit * limit});
+    const double wa = model.inv_mass[e.v[0]], wb = model.inv_mass[e.v[1]];
+    out.edges.push_back({e.v[0], e.v[1], limit, limit * limit, wa / (wa + wb), wb / (wa + wb)});
   }
   out.max_stretch = max_stretch;
 }
@@ -25,7 +26,6 @@ KINEDYN_AVX_CLONES int constrain_elongated_edges(const ClothModel& model,
   // arrays for every edge.
   const StretchLimits::Edge* edges = limits.edges.data();
   const int edge_count = static_cast<int>(limits.edges.size());
-  const double* inv_mass = model.inv_mass.data();
   Vec3* xp = x.data();
   Vec3* vp = v.data();
   int corrections = 0;
@@ -37,16 +37,14 @@ KINEDYN_AVX_CLONES int constrain_elongated_edges(const ClothModel& model,
       const Vec3 d = xp[b] - xp[a];
       const double len2 = glm::dot(d, d);
       if (len2 <= e.limit2) continue;
-      const double wa = inv_mass[a], wb = inv_mass[b];
       const double len = std::sqrt(len2);
-      const Vec3 u = d / len;
-      const double w = 1.0 / (wa + wb);
-      xp[a] += u * ((len - e.limit) * wa * w);
-      xp[b] -= u * ((len - e.limit) * wb * w);
+      const Vec3 u = d * (1.0 / len);
+      xp[a] += u * ((len - e.limit) * e.share_a);
+      xp[b] -= u * ((len - e.limit) * e.share_b);
       const double separating = glm::dot(vp[b] - vp[a], u);
       if (separating > 0.0) {
-        vp[a] += u * (separating * wa * w);
-        vp[b] -= u * (separating * wb * w);
+        vp[a] += u * (separating * e.share_a);
+        vp[b] -= u * (separating * e.share_b);
       }
       ++this_pass;
     }

@@ -17,6 +17,7 @@ struct StretchLimits {
   struct Edge {
     int a = -1, b = -1;
     double limit = 0.0, limit2 = 0.0;
+    double share_a = 0.0, share_b = 0.0;  // each end's part of a correction, by inverse mass
   };
   double max_stretch = -1.0;  // what `edges` was built for (-1: not built)
   std::vector<Edge> edges;
