@@ -18,6 +18,7 @@
 #include "fuzz_input.hpp"
 #include "net/log.hpp"
 #include "net/requests.hpp"
+#include "net/session_reaper.hpp"
 #include "request_ops.hpp"
 
 namespace {
@@ -315,6 +316,11 @@ struct Run {
         break;
       case Op::UseSession:
         current = bytes.empty() ? current + 1 : static_cast<unsigned char>(bytes[0]);
+        break;
+      case Op::Reap:
+        // As the idle reaper closes them (an hour from now, everything is idle).  The sessions
+        // stay in `sessions`: what a closed session's requests do is part of the test.
+        reap_idle_sessions(st, 1.0, SessionActivity::now_ms() + 3600 * 1000);
         break;
       case Op::Count:
         break;

@@ -29,6 +29,7 @@ enum class RequestOp : std::uint8_t {
   Play,          // PlayRequest: a join, or a command run as the Play stream runs it
   Tick,          // every world ticks once (no message)
   UseSession,    // the following ops come from session (first byte of the message) mod count
+  Reap,          // every session closed as idle (session_reaper.hpp); later ops still use them
   Count
 };
 

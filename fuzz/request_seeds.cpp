@@ -164,6 +164,19 @@ int main(int argc, char** argv) {
     append_record(s, RequestOp::Tick, "");
     write(dir, "upload_clip", s);
   }
+  {  // Both sessions closed as idle with a character each, then used: they must create nothing.
+    std::string s;
+    append_record(s, RequestOp::CreateWorld, world());
+    append_record(s, RequestOp::Spawn, spawn(1, 0.0));
+    append_record(s, RequestOp::UseSession, std::string(1, '\1'));
+    append_record(s, RequestOp::Spawn, spawn(1, 2.0));
+    append_record(s, RequestOp::Tick, "");
+    append_record(s, RequestOp::Reap, "");
+    append_record(s, RequestOp::Spawn, spawn(1, 0.0));
+    append_record(s, RequestOp::CreateWorld, world());
+    append_record(s, RequestOp::Tick, "");
+    write(dir, "reaped", s);
+  }
   for (int op = 0; op < static_cast<int>(RequestOp::Count); ++op) {
     std::string s;
     append_record(s, static_cast<RequestOp>(op), "");
