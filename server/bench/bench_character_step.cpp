@@ -3,14 +3,16 @@
 // load of condition (c).  Goal on this machine: median <= 15 µs, max <= 60 µs per step.  The
 // run restarts from the clip's first frame every 89 steps (the restart is not timed).
 //
-// Each step is timed by this thread's CPU clock (as the squat scenario's step_us is), not the
-// wall clock: on a shared 2-core machine a wall-clock step is mostly the time the OS gave other
-// processes, and its maximum is a preemption, not the step.  The reported time is that CPU time
-// per step; the counter max_us is the slowest single step of the run.
+// Each step is timed by the steady clock (about 30 ns a call here; this thread's CPU clock is a
+// system call costing 1.4 µs in this VM, which would have been most of what it measured): the
+// reported time is the mean wall time of a step, and the counter max_us the slowest single step
+// of the run.  On a shared machine the wall time includes what the OS gave other processes:
+// quote Time and max_us from a quiet machine, the CPU column (process CPU time over the batch)
+// under load.
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <algorithm>
+#include <chrono>
 #include <string>
 
 #include "core/action/keyframed_action.hpp"
@@ -21,10 +23,8 @@ namespace {
 
 using namespace kinedyn;
 
-double thread_cpu_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 const Model& humanoid() {
@@ -63,10 +63,10 @@ void run(benchmark::State& st, bool dynamic_control, double load_kg) {
   int frame = 0;
   double max_seconds = 0.0;
   for (auto _ : st) {
-    const double start = thread_cpu_seconds();
+    const double start = now_seconds();
     simulate_step(m, clip, settings, sim, ws);
     benchmark::DoNotOptimize(sim.body.q.data());
-    const double step = thread_cpu_seconds() - start;
+    const double step = now_seconds() - start;
     st.SetIterationTime(step);
     max_seconds = std::max(max_seconds, step);
     if (++frame == clip.frame_count - 1) {
