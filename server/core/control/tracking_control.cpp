@@ -80,11 +80,6 @@ TrackingWorkspace::TrackingWorkspace(const Model& model)
   target.q = target.qd = target.qdd = Eigen::VectorXd::Zero(model.dof_count());
   lookahead.q = lookahead.qd = lookahead.qdd = Eigen::VectorXd::Zero(model.dof_count());
   lookahead_chains.assign(model.segments.size(), 0);
-  for (int li = 0; li < kLimbCount; ++li) {
-    limb_chain[li].assign(model.segments.size(), 0);
-    for (int s = model.limbs[li].segments[2]; s > 0; s = model.segments[s].parent)
-      limb_chain[li][s] = 1;
-  }
 }
 
 void update_anchors(const Model& model, const Clip& clip, double t, const Kinematics& kin,
@@ -176,9 +171,9 @@ void track_motion(const Model& model, const BodyState& state, const Clip& clip, 
   // Only the constrained limbs' ends, swivels and base frames are read from it below.
   std::fill(ws.lookahead_chains.begin(), ws.lookahead_chains.end(), 0);
   for (int li = 0; li < kLimbCount; ++li)
-    if (ws.constrained[li])
-      for (size_t s = 0; s < ws.lookahead_chains.size(); ++s)
-        ws.lookahead_chains[s] |= ws.limb_chain[li][s];
+    if (ws.constrained[li])  // the limb's end up to the root
+      for (int s = model.limbs[li].segments[2]; s > 0; s = model.segments[s].parent)
+        ws.lookahead_chains[s] = 1;
   forward_kinematics_of_chains(model, ws.lookahead_state, ws.lookahead_chains, ws.lookahead_kin);
 
   // Bias kinematics: the figure's accelerations with the constrained limbs' q̈ = 0.

@@ -48,7 +48,6 @@ struct TrackingWorkspace {
   ClipSample lookahead;  // desired motion at now + limb_horizon
   BodyState lookahead_state;
   Kinematics lookahead_kin;  // of lookahead_state, only the chains to the constrained limbs
-  std::array<std::vector<unsigned char>, kLimbCount> limb_chain;  // per limb: root → its end
   std::vector<unsigned char> lookahead_chains;  // the constrained limbs' chains, this step
   Kinematics kin;  // the figure: positions, velocities, and accelerations with limb q̈ = 0
   BodyAcceleration bias;
