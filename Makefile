@@ -202,15 +202,17 @@ fuzz: fuzz-build
 CLANG_FORMAT_CHECK = command -v clang-format >/dev/null || { echo "[lint] no clang-format; run:"; \
   echo "  sudo apt-get install -y clang-format"; exit 1; }
 
+CXX_SOURCES = $$(git ls-files '*.cpp' '*.hpp' '*.h')
+
 lint: $(VENV)/.installed
 	@$(VENV)/bin/ruff check clients tests tools
 	@$(CLANG_FORMAT_CHECK)
-	@clang-format --dry-run --Werror $$(git ls-files 'server/*.cpp' 'server/*.hpp' 'bindings/*.cpp' 'tests/cpp/*.cpp')
+	@clang-format --dry-run --Werror $(CXX_SOURCES)
 
 format: $(VENV)/.installed
 	@$(VENV)/bin/ruff format clients tests tools
 	@$(CLANG_FORMAT_CHECK)
-	@clang-format -i $$(git ls-files 'server/*.cpp' 'server/*.hpp' 'bindings/*.cpp' 'tests/cpp/*.cpp')
+	@clang-format -i $(CXX_SOURCES)
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) out

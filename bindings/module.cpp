@@ -1,5 +1,4 @@
 #include "bindings.hpp"
-
 #include "core/common/error.hpp"
 
 PYBIND11_MODULE(_core, m) {

@@ -3,13 +3,13 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <optional>
+
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/kinematics/limb_ik.hpp"
-
-#include <cmath>
-#include <optional>
 
 namespace py = pybind11;
 
@@ -73,7 +73,8 @@ void bind_kinematics(py::module_& m) {
         out["body_mass"] = k.body_mass;
         return out;
       },
-      py::arg("model"), py::arg("state"), py::arg("qdd") = py::none(), py::arg("root_linear_acceleration") = py::none(),
+      py::arg("model"), py::arg("state"), py::arg("qdd") = py::none(),
+      py::arg("root_linear_acceleration") = py::none(),
       py::arg("root_angular_acceleration") = py::none(),
       "World poses, velocities and accelerations of every segment (dict of numpy arrays).");
 

@@ -40,10 +40,14 @@ void bind_model(py::module_& m) {
       .def_property_readonly("axis", [](const Dof& d) { return "xyz"[static_cast<int>(d.axis)]; })
       .def_readonly("lower", &Dof::lower)
       .def_readonly("upper", &Dof::upper)
-      .def("max_torque", [](const Dof& d, double q, double qd) { return max_torque(d.strength, q, qd); },
-           py::arg("q"), py::arg("qd"), "τmax(θ, θ̇) of eq. 2.2, N·m")
-      .def("min_torque", [](const Dof& d, double q, double qd) { return min_torque(d.strength, q, qd); },
-           py::arg("q"), py::arg("qd"), "τmin(θ, θ̇) of eq. 2.2, N·m");
+      .def(
+          "max_torque",
+          [](const Dof& d, double q, double qd) { return max_torque(d.strength, q, qd); },
+          py::arg("q"), py::arg("qd"), "τmax(θ, θ̇) of eq. 2.2, N·m")
+      .def(
+          "min_torque",
+          [](const Dof& d, double q, double qd) { return min_torque(d.strength, q, qd); },
+          py::arg("q"), py::arg("qd"), "τmin(θ, θ̇) of eq. 2.2, N·m");
 
   py::class_<Model, std::shared_ptr<Model>>(m, "Model")
       .def_static(
@@ -55,14 +59,17 @@ void bind_model(py::module_& m) {
           "Load a JSON model file; height / mass > 0 override the file's.")
       .def_static(
           "default",
-          [](double height, double mass) { return std::make_shared<Model>(default_humanoid(height, mass)); },
+          [](double height, double mass) {
+            return std::make_shared<Model>(default_humanoid(height, mass));
+          },
           py::arg("height") = 0.0, py::arg("mass") = 0.0)
       .def_static(
           "parse",
           [](const std::string& text, const std::string& source, double height, double mass) {
             return std::make_shared<Model>(parse_model_json(text, source, height, mass));
           },
-          py::arg("text"), py::arg("source") = "<string>", py::arg("height") = 0.0, py::arg("mass") = 0.0)
+          py::arg("text"), py::arg("source") = "<string>", py::arg("height") = 0.0,
+          py::arg("mass") = 0.0)
       .def_readonly("name", &Model::name)
       .def_readonly("height", &Model::height)
       .def_readonly("mass", &Model::mass)
@@ -89,15 +96,15 @@ void bind_model(py::module_& m) {
           "root_position", [](const BodyState& s) { return to_np(s.root_position); },
           [](BodyState& s, const Eigen::Vector3d& v) { s.root_position = from_eigen(v); })
       .def_property(
-          "root_orientation",
-          [](const BodyState& s) { return quat_to_np(s.root_orientation); },
+          "root_orientation", [](const BodyState& s) { return quat_to_np(s.root_orientation); },
           [](BodyState& s, const Eigen::Vector4d& q) { s.root_orientation = quat_from_wxyz(q); },
           "unit quaternion (w, x, y, z)")
       .def_property(
           "root_linear_velocity", [](const BodyState& s) { return to_np(s.root_linear_velocity); },
           [](BodyState& s, const Eigen::Vector3d& v) { s.root_linear_velocity = from_eigen(v); })
       .def_property(
-          "root_angular_velocity", [](const BodyState& s) { return to_np(s.root_angular_velocity); },
+          "root_angular_velocity",
+          [](const BodyState& s) { return to_np(s.root_angular_velocity); },
           [](BodyState& s, const Eigen::Vector3d& v) { s.root_angular_velocity = from_eigen(v); })
       .def_readwrite("q", &BodyState::q)
       .def_readwrite("qd", &BodyState::qd);

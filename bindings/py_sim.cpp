@@ -56,8 +56,9 @@ void bind_sim(py::module_& m) {
 
   m.def(
       "run_clip",
-      [](const Model& model, const Clip& clip, double hand_load_kg, const std::vector<py::dict>& impulses,
-         bool dynamic_control, const std::string& tracking, int frames) {
+      [](const Model& model, const Clip& clip, double hand_load_kg,
+         const std::vector<py::dict>& impulses, bool dynamic_control, const std::string& tracking,
+         int frames) {
         RunInput in;
         in.clip = &clip;
         in.hand_load_kg = hand_load_kg;
@@ -114,8 +115,9 @@ void bind_sim(py::module_& m) {
         }
         return out;
       },
-      py::arg("model"), py::arg("clip"), py::arg("hand_load_kg") = 0.0, py::arg("impulses") = std::vector<py::dict>{},
-      py::arg("dynamic_control") = true, py::arg("tracking") = "ferguson", py::arg("frames") = -1,
+      py::arg("model"), py::arg("clip"), py::arg("hand_load_kg") = 0.0,
+      py::arg("impulses") = std::vector<py::dict>{}, py::arg("dynamic_control") = true,
+      py::arg("tracking") = "ferguson", py::arg("frames") = -1,
       "Run one character through a clip from its first frame (controller + simulator + "
       "collisions); one dict per frame with the state, the desired state and the diagnostics. "
       "impulses: [{'frame', 'segment', 'point' (segment frame), 'impulse' (N·s, world)}].");

@@ -58,7 +58,8 @@ void BM_LimbIk(benchmark::State& st) {
   Kinematics k(m);
   forward_kinematics(m, s, k);
   const Limb& l = m.limb(LimbId::RightLeg);
-  LimbTarget t{k.origin[l.segments[2]], k.rotation[l.segments[2]], limb_swivel(m, LimbId::RightLeg, k)};
+  LimbTarget t{k.origin[l.segments[2]], k.rotation[l.segments[2]],
+               limb_swivel(m, LimbId::RightLeg, k)};
   const Mat3 base_r = k.rotation[l.base_segment];
   const Vec3 base_p = k.origin[l.base_segment];
   for (auto _ : st) {

@@ -76,7 +76,8 @@ TEST(DynamicControl, HeavyLoadStressIsRelieved) {
   dynamic_control(x.m, x.s, &x.loads, x.supporting, DynamicControlOptions{}, x.dws, x.acc, x.diag);
   ASSERT_GT(x.diag.stressed_dofs, 0) << "40 kg in the hands should exceed some strength";
   const bool acted = x.diag.passive || x.diag.arms.reason != ControlReason::None ||
-                     x.diag.back.reason != ControlReason::None || x.diag.pelvis.reason != ControlReason::None;
+                     x.diag.back.reason != ControlReason::None ||
+                     x.diag.pelvis.reason != ControlReason::None;
   EXPECT_TRUE(acted);
   EXPECT_LT(x.output_stress_ratio(), x.diag.max_stress_ratio);
 }

@@ -25,7 +25,8 @@ TEST(Ferguson, AccelerationIsTheCurvesSecondDerivativeAtNow) {
   // The curve starts at the state and ends at the target, with the right slopes.
   EXPECT_NEAR(hermite(th, thd, tt, ttd, T, 0), th, 1e-15);
   EXPECT_NEAR(hermite(th, thd, tt, ttd, T, T), tt, 1e-12);
-  EXPECT_NEAR((hermite(th, thd, tt, ttd, T, h) - hermite(th, thd, tt, ttd, T, -h)) / (2 * h), thd, 1e-6);
+  EXPECT_NEAR((hermite(th, thd, tt, ttd, T, h) - hermite(th, thd, tt, ttd, T, -h)) / (2 * h), thd,
+              1e-6);
 }
 
 TEST(Ferguson, ReachesTheTargetWhenReappliedEveryStep) {
@@ -52,7 +53,8 @@ TEST(Ferguson, TracksASinusoidThroughItsExtrema) {
     const double t = i * dt;
     const double next = (std::floor((t - 0.25) / 0.5 + 1e-9) + 1) * 0.5 + 0.25;  // next extremum
     const double T = std::max(next - t, dt);
-    const double acc = ferguson_acceleration(th, thd, std::sin(w * next), w * std::cos(w * next), T);
+    const double acc =
+        ferguson_acceleration(th, thd, std::sin(w * next), w * std::cos(w * next), T);
     th += thd * dt + 0.5 * acc * dt * dt;
     thd += acc * dt;
     if (t > 1.0) max_late_error = std::max(max_late_error, std::abs(th - std::sin(w * (t + dt))));

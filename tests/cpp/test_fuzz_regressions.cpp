@@ -125,8 +125,8 @@ TEST(FuzzRegressions, KeyframedActionsAreAtMostTenMinutes) {
 // A supporting interval was used to index frames before anything checked it: begin = -1 read
 // frame -30 (a heap overflow under ASan), end = 1e300 overflowed the int frame index (UBSan).
 TEST(FuzzRegressions, KeyframedSupportIntervalsLieWithinTheAction) {
-  for (const char* interval : {"[-1, 1, \"supporting\"]", "[0, 1e300, \"supporting\"]",
-                               "[0.5, 0.5, \"supporting\"]"}) {
+  for (const char* interval :
+       {"[-1, 1, \"supporting\"]", "[0, 1e300, \"supporting\"]", "[0.5, 0.5, \"supporting\"]"}) {
     const std::string text = std::string(R"({"format": "kinedyn-keyframes/1", "name": "x", )") +
                              R"("constraints": {"right_foot": [)" + interval +
                              R"(]}, "keys": [{"t": 0}, {"t": 1}]})";

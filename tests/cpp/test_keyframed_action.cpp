@@ -11,7 +11,8 @@ using namespace kinedyn;
 
 namespace {
 const Clip& squat() {
-  static const Clip c = load_keyframed_action(test::source_path("data/actions/squat.json"), test::humanoid());
+  static const Clip c =
+      load_keyframed_action(test::source_path("data/actions/squat.json"), test::humanoid());
   return c;
 }
 }  // namespace
@@ -76,14 +77,18 @@ TEST(KeyframedAction, BadFilesNameTheField) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }
   };
-  expect_error(R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0}]})", "at least 2 keys");
+  expect_error(R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0}]})",
+               "at least 2 keys");
   expect_error(R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0},{"t":0.55}]})",
                "whole number of 1/30 s frames");
-  expect_error(R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0},{"t":1,"joints_deg":{"tail_x":3}}]})",
-               "unknown DOF 'tail_x'");
-  expect_error(R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0},{"t":1,"root_offset":[0,"a",0]}]})",
-               "keys[1].root_offset");
-  expect_error(R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0},{"t":1,"root_offset":[0,2,0]}],
+  expect_error(
+      R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0},{"t":1,"joints_deg":{"tail_x":3}}]})",
+      "unknown DOF 'tail_x'");
+  expect_error(
+      R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0},{"t":1,"root_offset":[0,"a",0]}]})",
+      "keys[1].root_offset");
+  expect_error(
+      R"({"format":"kinedyn-keyframes/1","name":"x","keys":[{"t":0},{"t":1,"root_offset":[0,2,0]}],
                   "constraints":{"right_foot":[[0,1,"supporting"]]}})",
-               "right_leg cannot stay on its support");
+      "right_leg cannot stay on its support");
 }

@@ -43,7 +43,8 @@ TEST(LimbIk, RoundTripOnRandomReachableTargets) {
     t.position = k.origin[l.segments[2]];
     t.orientation = k.rotation[l.segments[2]];
     t.swivel = limb_swivel(m, id, k);
-    const LimbIkResult r = solve_limb_ik(m, id, k.rotation[l.base_segment], k.origin[l.base_segment], t);
+    const LimbIkResult r =
+        solve_limb_ik(m, id, k.rotation[l.base_segment], k.origin[l.base_segment], t);
     ASSERT_TRUE(r.reachable);
     BodyState s2 = s;
     for (int i = 0; i < 7; ++i) s2.q[l.dofs[i]] = r.angles[i];
@@ -68,7 +69,8 @@ TEST(LimbIk, UnreachableTargetIsFlaggedAndClosest) {
     LimbTarget t;
     const Vec3 dir = glm::normalize(Vec3(0.3, -1.0, 0.5));
     t.position = root + dir * 2.0;  // far beyond reach
-    const LimbIkResult r = solve_limb_ik(m, id, k.rotation[l.base_segment], k.origin[l.base_segment], t);
+    const LimbIkResult r =
+        solve_limb_ik(m, id, k.rotation[l.base_segment], k.origin[l.base_segment], t);
     EXPECT_FALSE(r.reachable);
     BodyState s2 = s;
     for (int i = 0; i < 7; ++i) s2.q[l.dofs[i]] = r.angles[i];
@@ -77,7 +79,7 @@ TEST(LimbIk, UnreachableTargetIsFlaggedAndClosest) {
     const Vec3 reach = k2.origin[l.segments[2]] - root;
     const double full = glm::length(m.segments[l.segments[1]].joint_offset) +
                         glm::length(m.segments[l.segments[2]].joint_offset);
-    EXPECT_NEAR(glm::length(reach), full, 1e-9);          // fully extended
+    EXPECT_NEAR(glm::length(reach), full, 1e-9);                // fully extended
     EXPECT_LT(glm::length(glm::normalize(reach) - dir), 1e-9);  // aimed at the target
   }
 }
@@ -112,11 +114,13 @@ TEST(LimbIk, VelocityAndAccelerationForms) {
     };
     const double f0 = swivel_at(0), fp = swivel_at(h), fm = swivel_at(-h);
     const double rate = std::remainder(fp - fm, 2 * M_PI) / (2 * h);
-    const double accel = (std::remainder(fp - f0, 2 * M_PI) + std::remainder(fm - f0, 2 * M_PI)) / (h * h);
+    const double accel =
+        (std::remainder(fp - f0, 2 * M_PI) + std::remainder(fm - f0, 2 * M_PI)) / (h * h);
 
     EXPECT_NEAR(limb_swivel_rate(m, id, s, k), rate, 1e-5) << trial;  // FD error ~3e-6
     std::array<double, 7> qd{};
-    ASSERT_TRUE(limb_ik_velocity(m, id, s, k, k.linear_velocity[end], k.angular_velocity[end], rate, qd));
+    ASSERT_TRUE(
+        limb_ik_velocity(m, id, s, k, k.linear_velocity[end], k.angular_velocity[end], rate, qd));
     for (int i = 0; i < 7; ++i) EXPECT_NEAR(qd[i], s.qd[l.dofs[i]], 1e-5) << trial << " dof " << i;
 
     // Bias kinematics: the same state with this limb's q̈ = 0.
@@ -129,6 +133,7 @@ TEST(LimbIk, VelocityAndAccelerationForms) {
     std::array<double, 7> qdd{};
     ASSERT_TRUE(limb_ik_acceleration(m, id, s, kb, point_acceleration(k, end, p),
                                      k.angular_acceleration[end], accel, qdd));
-    for (int i = 0; i < 7; ++i) EXPECT_NEAR(qdd[i], acc.qdd[l.dofs[i]], 2e-3) << trial << " dof " << i;
+    for (int i = 0; i < 7; ++i)
+      EXPECT_NEAR(qdd[i], acc.qdd[l.dofs[i]], 2e-3) << trial << " dof " << i;
   }
 }

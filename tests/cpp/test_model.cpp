@@ -109,11 +109,12 @@ TEST(Humanoid, StructureMatchesDissertation) {
 TEST(Humanoid, MassFractionsWithin25PercentOfDeLeva) {
   // de Leva (1996) Table 4, males: mass as % of body mass.
   const std::map<std::string, double> de_leva = {
-      {"pelvis", 11.17}, {"abdomen", 16.33},  {"chest", 15.96},   {"head", 6.94},
-      {"upper_arm", 2.71}, {"forearm", 1.62}, {"hand", 0.61},     {"thigh", 14.16},
-      {"shank", 4.33},     {"foot", 1.37}};
+      {"pelvis", 11.17}, {"abdomen", 16.33}, {"chest", 15.96}, {"head", 6.94},  {"upper_arm", 2.71},
+      {"forearm", 1.62}, {"hand", 0.61},     {"thigh", 14.16}, {"shank", 4.33}, {"foot", 1.37}};
   const Model& m = test::humanoid();
-  auto pct = [&](const std::string& n) { return 100.0 * m.segments[m.find_segment(n)].body.mass / m.mass; };
+  auto pct = [&](const std::string& n) {
+    return 100.0 * m.segments[m.find_segment(n)].body.mass / m.mass;
+  };
   for (const auto& [name, ref] : de_leva) {
     double ours;
     if (name == "foot")  // de Leva's foot includes the toes

@@ -16,7 +16,8 @@ using namespace kinedyn;
 namespace {
 
 const Clip& squat() {
-  static const Clip c = load_keyframed_action(test::source_path("data/actions/squat.json"), test::humanoid());
+  static const Clip c =
+      load_keyframed_action(test::source_path("data/actions/squat.json"), test::humanoid());
   return c;
 }
 
@@ -35,7 +36,8 @@ struct TrackingRun {
   double rms_deg = 0, max_deg = 0, late_max_deg = 0, foot_slide = 0;
 };
 
-TrackingRun run_tracking(const Clip& c, BodyState s, const TrackingOptions& o, int disturb_frame = -1) {
+TrackingRun run_tracking(const Clip& c, BodyState s, const TrackingOptions& o,
+                         int disturb_frame = -1) {
   const Model& m = test::humanoid();
   TrackingState tr;
   TrackingWorkspace ws(m);
@@ -59,7 +61,8 @@ TrackingRun run_tracking(const Clip& c, BodyState s, const TrackingOptions& o, i
     hold_supporting_limbs(m, tr, s, k);
     forward_kinematics(m, s, k);
     for (int side = 0; side < 2; ++side)
-      r.foot_slide = std::max(r.foot_slide, glm::length(k.origin[m.limbs[side].segments[2]] - foot0[side]));
+      r.foot_slide =
+          std::max(r.foot_slide, glm::length(k.origin[m.limbs[side].segments[2]] - foot0[side]));
     sample_clip(c, t + dt, want);
     for (int d = 0; d < m.dof_count(); ++d) {
       const double e = std::abs(s.q[d] - want.q[d]) * 180.0 / M_PI;
@@ -86,8 +89,8 @@ TEST(TrackingControl, TracksTheSquatAlmostExactlyWithoutFootSlide) {
 TEST(TrackingControl, ReturnsToTheDesiredMotionAfterADisturbance) {
   const Model& m = test::humanoid();
   const TrackingRun r = run_tracking(squat(), start_of(squat(), m), TrackingOptions{}, 20);
-  EXPECT_GT(r.max_deg, 3.0);        // the disturbance shows
-  EXPECT_LT(r.late_max_deg, 1.0);   // and is gone by the end
+  EXPECT_GT(r.max_deg, 3.0);       // the disturbance shows
+  EXPECT_LT(r.late_max_deg, 1.0);  // and is gone by the end
   EXPECT_LT(r.foot_slide, 1e-6);
 }
 

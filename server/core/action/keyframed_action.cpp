@@ -47,7 +47,8 @@ void set_both(const Model& m, const json_util::Reader& r, const std::string& pat
 
 }  // namespace
 
-Clip build_keyframed_action(const std::string& text, const std::string& source, const Model& model) {
+Clip build_keyframed_action(const std::string& text, const std::string& source,
+                            const Model& model) {
   const Json j = json_util::parse(text, source);
   const json_util::Reader r{source};
   if (!j.is_object()) r.fail("(top)", "expected an object");
@@ -96,7 +97,8 @@ Clip build_keyframed_action(const std::string& text, const std::string& source, 
     }
     if (key.contains("both_deg")) {
       const Json& jd = key["both_deg"];
-      if (!jd.is_object()) r.fail(path + ".both_deg", "expected an object of joint DOF name → degrees");
+      if (!jd.is_object())
+        r.fail(path + ".both_deg", "expected an object of joint DOF name → degrees");
       for (auto it = jd.begin(); it != jd.end(); ++it)
         set_both(model, r, path + ".both_deg", it.key(),
                  r.number(jd, it.key(), path + ".both_deg") * kDeg, pose);
@@ -122,13 +124,15 @@ Clip build_keyframed_action(const std::string& text, const std::string& source, 
     if (!cs.is_object()) r.fail("constraints", "expected an object of part → intervals");
     for (auto it = cs.begin(); it != cs.end(); ++it) {
       ClipPart part;
-      if (!parse_clip_part(it.key(), part)) r.fail("constraints", "unknown part '" + it.key() + "'");
+      if (!parse_clip_part(it.key(), part))
+        r.fail("constraints", "unknown part '" + it.key() + "'");
       const Json& list = it.value();
       if (!list.is_array()) r.fail("constraints." + it.key(), "expected [[begin, end, kind], ...]");
       for (size_t i = 0; i < list.size(); ++i) {
         const std::string path = "constraints." + it.key() + "[" + std::to_string(i) + "]";
         const Json& iv = list[i];
-        if (!iv.is_array() || iv.size() != 3 || !iv[0].is_number() || !iv[1].is_number() || !iv[2].is_string())
+        if (!iv.is_array() || iv.size() != 3 || !iv[0].is_number() || !iv[1].is_number() ||
+            !iv[2].is_string())
           r.fail(path, "expected [begin, end, \"angular\"|\"spatial\"|\"supporting\"]");
         ConstraintInterval c;
         c.begin = iv[0].get<double>();
@@ -136,7 +140,8 @@ Clip build_keyframed_action(const std::string& text, const std::string& source, 
         // Within the action: the support IK below indexes frames by these times.
         if (!(c.begin >= 0.0 && c.begin < c.end && c.end <= duration + 1e-9))
           r.fail(path, "expected 0 <= begin < end <= " + shortest(duration) + " (the last key)");
-        if (!parse_constraint(iv[2].get<std::string>(), c.kind)) r.fail(path, "unknown constraint kind");
+        if (!parse_constraint(iv[2].get<std::string>(), c.kind))
+          r.fail(path, "unknown constraint kind");
         clip.constraints[static_cast<int>(part)].push_back(c);
       }
     }
@@ -155,10 +160,12 @@ Clip build_keyframed_action(const std::string& text, const std::string& source, 
   const Vec3 rest_root(0.0, model.standing_root_height, 0.0);
   for (int f = 0; f < clip.frame_count; ++f) {
     const double t = f * clip.frame_time;
-    clip.root_position[f] = rest_root + Vec3(splines[0].value(t), splines[1].value(t), splines[2].value(t));
+    clip.root_position[f] =
+        rest_root + Vec3(splines[0].value(t), splines[1].value(t), splines[2].value(t));
     clip.root_orientation[f] =
         to_quat(root_rotation(splines[3].value(t), splines[4].value(t), splines[5].value(t)));
-    for (int d = 0; d < model.dof_count(); ++d) clip.joint_angles(f, d) = splines[kRootChannels + d].value(t);
+    for (int d = 0; d < model.dof_count(); ++d)
+      clip.joint_angles(f, d) = splines[kRootChannels + d].value(t);
   }
 
   // Supporting limbs: hold the end segment where it was when the support began (IK).  A foot
@@ -177,7 +184,8 @@ Clip build_keyframed_action(const std::string& text, const std::string& source, 
     for (const ConstraintInterval& iv : timeline) {
       if (iv.kind != Constraint::Supporting) continue;
       const int f0 = static_cast<int>(std::ceil(iv.begin * kFrameRate - 1e-9));
-      const int f1 = std::min(clip.frame_count - 1, static_cast<int>(std::floor(iv.end * kFrameRate + 1e-9)));
+      const int f1 =
+          std::min(clip.frame_count - 1, static_cast<int>(std::floor(iv.end * kFrameRate + 1e-9)));
       LimbTarget anchor;
       for (int f = f0; f <= f1; ++f) {
         s.root_position = clip.root_position[f];
@@ -197,7 +205,8 @@ Clip build_keyframed_action(const std::string& text, const std::string& source, 
         const LimbIkResult ik = solve_limb_ik(model, limb.id, k.rotation[limb.base_segment],
                                               k.origin[limb.base_segment], anchor);
         if (!ik.reachable)
-          r.fail("constraints", std::string(limb_name(limb.id)) + " cannot stay on its support at t = " +
+          r.fail("constraints", std::string(limb_name(limb.id)) +
+                                    " cannot stay on its support at t = " +
                                     std::to_string(f * clip.frame_time) + " s (out of reach)");
         for (int i = 0; i < 7; ++i) clip.joint_angles(f, limb.dofs[i]) = ik.angles[i];
       }

@@ -13,8 +13,9 @@ Json parse(const std::string& text, const std::string& source) {
     std::string what = e.what();
     // nlohmann prefixes "[json.exception.parse_error.101] parse error at line L, column C: ".
     const auto colon = what.find(": ", what.find("parse error"));
-    throw input_error(source, line,
-                      "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
+    throw input_error(
+        source, line,
+        "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
   } catch (const Json::out_of_range& e) {
     // A number beyond double ("1e400"): "[json.exception.out_of_range.406] number overflow
     // parsing '1e400'".  No byte offset is given; the line is that of the number's first use.
@@ -62,8 +63,7 @@ std::string Reader::string(const Json& obj, const std::string& key, const std::s
 
 Vec3 Reader::vec3(const Json& obj, const std::string& key, const std::string& path) const {
   const Json& v = member(obj, key, path);
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
-      !v[2].is_number())
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
     fail(path + "." + key, "expected 3 numbers");
   const Vec3 out(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
   if (!is_finite(out)) fail(path + "." + key, "not finite");

@@ -34,9 +34,10 @@ double horizon(const TrackingOptions& o, const Clip& clip, double t, double te) 
   return std::max(te - t, te >= clip.t_total ? o.end_horizon : o.min_horizon);
 }
 
-double track_scalar(const TrackingOptions& o, double x, double xd, double target, double target_rate,
-                    double T, double desired_now, double desired_rate_now) {
-  if (o.law == TrackingLaw::Pd) return pd_acceleration(x, xd, desired_now, desired_rate_now, o.pd_kp, o.pd_kv);
+double track_scalar(const TrackingOptions& o, double x, double xd, double target,
+                    double target_rate, double T, double desired_now, double desired_rate_now) {
+  if (o.law == TrackingLaw::Pd)
+    return pd_acceleration(x, xd, desired_now, desired_rate_now, o.pd_kp, o.pd_kv);
   return ferguson_acceleration(x, xd, target, target_rate, T);
 }
 
@@ -87,7 +88,8 @@ void update_anchors(const Model& model, const Clip& clip, double t, const Kinema
   for (int li = 0; li < kLimbCount; ++li) {
     const Limb& limb = model.limbs[li];
     LimbAnchor& a = tracking.anchors[li];
-    const bool supporting = constraint_at(clip, limb_clip_part(limb.id), t) == Constraint::Supporting;
+    const bool supporting =
+        constraint_at(clip, limb_clip_part(limb.id), t) == Constraint::Supporting;
     if (!supporting) {
       a.active = false;
       continue;
@@ -138,23 +140,25 @@ void track_motion(const Model& model, const BodyState& state, const Clip& clip, 
     double v, r, vn = 0.0, rn = 0.0;
     clip_coordinate_at(clip, c, te, v, r);
     if (o.law == TrackingLaw::Pd) clip_coordinate_at(clip, c, t + o.min_horizon, vn, rn);
-    out.root_linear[c] = track_scalar(o, state.root_position[c], state.root_linear_velocity[c], v, r,
-                                      horizon(o, clip, t, te), vn, rn);
+    out.root_linear[c] = track_scalar(o, state.root_position[c], state.root_linear_velocity[c], v,
+                                      r, horizon(o, clip, t, te), vn, rn);
   }
   double te_rot = clip.t_total;
   for (int c = 0; c < 3; ++c)
     te_rot = std::min(te_rot, target_time(clip, kRootRotationCoordinate + c, t, o.min_horizon));
   if (o.law == TrackingLaw::Pd) te_rot = t + o.min_horizon;
   sample_clip(clip, std::max(te_rot, t), ws.target);
-  out.root_angular = track_rotation(o, state.root_orientation, state.root_angular_velocity,
-                                    ws.target.root_orientation, ws.target.root_angular_velocity,
-                                    o.law == TrackingLaw::Pd ? o.min_horizon : horizon(o, clip, t, te_rot));
+  out.root_angular =
+      track_rotation(o, state.root_orientation, state.root_angular_velocity,
+                     ws.target.root_orientation, ws.target.root_angular_velocity,
+                     o.law == TrackingLaw::Pd ? o.min_horizon : horizon(o, clip, t, te_rot));
 
   // 3. Constrained limbs (2.4.2) through the pelvis and the swivel angle.
   bool any = false;
   for (int li = 0; li < kLimbCount; ++li) {
     const Constraint c = constraint_at(clip, limb_clip_part(model.limbs[li].id), t);
-    ws.constrained[li] = (c == Constraint::Supporting && tracking.anchors[li].active) || c == Constraint::Spatial;
+    ws.constrained[li] =
+        (c == Constraint::Supporting && tracking.anchors[li].active) || c == Constraint::Spatial;
     any = any || ws.constrained[li];
   }
   if (!any) return;
@@ -199,18 +203,21 @@ void track_motion(const Model& model, const BodyState& state, const Clip& clip, 
     if (anchor.active) {
       // Supporting: stay on the anchor (the feedback only removes numerical drift).
       a = (anchor.position - p) * o.anchor_stiffness - v * o.anchor_damping;
-      const Vec3 e = rotation_vector(to_quat(anchor.orientation * glm::transpose(kin.rotation[end])));
+      const Vec3 e =
+          rotation_vector(to_quat(anchor.orientation * glm::transpose(kin.rotation[end])));
       alpha = e * o.anchor_stiffness - w * o.anchor_damping;
     } else {
       // Spatial: a Ferguson curve to the desired end-effector pose at the horizon.
       const Vec3 pt = ws.lookahead_kin.origin[end], vt = ws.lookahead_kin.linear_velocity[end];
       for (int k = 0; k < 3; ++k) a[k] = ferguson_acceleration(p[k], v[k], pt[k], vt[k], T);
-      alpha = track_rotation(o, to_quat(kin.rotation[end]), w, to_quat(ws.lookahead_kin.rotation[end]),
-                             ws.lookahead_kin.angular_velocity[end], T);
+      alpha =
+          track_rotation(o, to_quat(kin.rotation[end]), w, to_quat(ws.lookahead_kin.rotation[end]),
+                         ws.lookahead_kin.angular_velocity[end], T);
     }
     const double sw = limb_swivel(model, limb.id, kin);
     const double swd = limb_swivel_rate(model, limb.id, state, kin);
-    const double sw_t = sw + std::remainder(limb_swivel(model, limb.id, ws.lookahead_kin) - sw, 2 * M_PI);
+    const double sw_t =
+        sw + std::remainder(limb_swivel(model, limb.id, ws.lookahead_kin) - sw, 2 * M_PI);
     const double swd_t = limb_swivel_rate(model, limb.id, ws.lookahead_state, ws.lookahead_kin);
     const double sw_acc = ferguson_acceleration(sw, swd, sw_t, swd_t, T);
     std::array<double, 7> qdd{};

@@ -26,8 +26,8 @@ struct TrackingOptions {
   double min_horizon = 1.0 / 30.0;     // s: a target point closer than this is passed over
   double end_horizon = 0.1;            // s: shortest horizon to the clip's end (then held)
   double limb_horizon = 0.1;           // s: look-ahead of constrained limbs' end and swivel
-  double anchor_stiffness = 100.0;     // 1/s²: pull of a drifting supporting end back on its anchor
-  double anchor_damping = 20.0;        // 1/s
+  double anchor_stiffness = 100.0;  // 1/s²: pull of a drifting supporting end back on its anchor
+  double anchor_damping = 20.0;     // 1/s
 };
 
 /// Where a supporting limb's end segment is held (per character).

@@ -74,11 +74,11 @@ void update_segment_inertias(const Model& model, const BodyLoads* loads, Dynamic
   // Same positions (serial) and same bodies: a load attached or released in between changes
   // loads->effective, compared bitwise; without loads the bodies are the immutable model's.
   const size_t n = model.segments.size();
-  const bool same_bodies =
-      loads ? ws.inertia_loaded && loads->effective.size() == n &&
-                  std::memcmp(loads->effective.data(), ws.inertia_bodies.data(),
-                              n * sizeof(MassProperties)) == 0
-            : !ws.inertia_loaded;
+  const bool same_bodies = loads
+                               ? ws.inertia_loaded && loads->effective.size() == n &&
+                                     std::memcmp(loads->effective.data(), ws.inertia_bodies.data(),
+                                                 n * sizeof(MassProperties)) == 0
+                               : !ws.inertia_loaded;
   if (ws.inertia_positions_serial == k.positions_serial && same_bodies) return;
   ws.inertia_positions_serial = k.positions_serial;
   ws.inertia_loaded = loads != nullptr;

@@ -30,7 +30,8 @@ std::uint64_t next_positions_serial() {
   return next++;
 }
 
-Kinematics::Kinematics(const Model& model) : stamp(model), positions_serial(next_positions_serial()) {
+Kinematics::Kinematics(const Model& model)
+    : stamp(model), positions_serial(next_positions_serial()) {
   const size_t n = model.segments.size();
   rotation.assign(n, Mat3(1.0));
   origin.assign(n, Vec3(0.0));
@@ -165,8 +166,8 @@ void forward_kinematics_of_chains(const Model& model, const BodyState& state,
     }
 }
 
-void forward_accelerations(const Model& model, const BodyState& state,
-                           const BodyAcceleration& acc, Kinematics& out) {
+void forward_accelerations(const Model& model, const BodyState& state, const BodyAcceleration& acc,
+                           Kinematics& out) {
   out.stamp.accelerations = false;
   out.angular_acceleration[0] = acc.root_angular;
   out.linear_acceleration[0] = acc.root_linear;
@@ -189,7 +190,8 @@ void forward_accelerations(const Model& model, const BodyState& state,
 }
 
 Vec3 point_velocity(const Kinematics& k, int segment, const Vec3& p) {
-  return k.linear_velocity[segment] + glm::cross(k.angular_velocity[segment], p - k.origin[segment]);
+  return k.linear_velocity[segment] +
+         glm::cross(k.angular_velocity[segment], p - k.origin[segment]);
 }
 
 Vec3 point_acceleration(const Kinematics& k, int segment, const Vec3& p) {

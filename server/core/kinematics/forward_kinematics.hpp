@@ -14,9 +14,9 @@ struct Kinematics {
   explicit Kinematics(const Model& model);
 
   // Per segment, world frame.
-  std::vector<Mat3> rotation;    // segment frame → world
-  std::vector<Vec3> origin;      // joint position (segment frame origin)
-  std::vector<Vec3> com;         // segment centre of mass
+  std::vector<Mat3> rotation;  // segment frame → world
+  std::vector<Vec3> origin;    // joint position (segment frame origin)
+  std::vector<Vec3> com;       // segment centre of mass
   std::vector<Vec3> angular_velocity;
   std::vector<Vec3> linear_velocity;  // of the origin
   std::vector<Vec3> angular_acceleration;
@@ -64,8 +64,8 @@ void forward_kinematics_of_chains(const Model& model, const BodyState& state,
 void forward_velocities(const Model& model, const BodyState& state, Kinematics& out);
 
 /// Accelerations (after forward_velocities).
-void forward_accelerations(const Model& model, const BodyState& state,
-                           const BodyAcceleration& acc, Kinematics& out);
+void forward_accelerations(const Model& model, const BodyState& state, const BodyAcceleration& acc,
+                           Kinematics& out);
 
 /// World position of a point given in a segment's frame.
 inline Vec3 world_point(const Kinematics& k, int segment, const Vec3& local) {

@@ -23,8 +23,8 @@ struct LimbTarget {
 
 struct LimbIkResult {
   std::array<double, 7> angles{};  // in Limb::dofs order
-  bool reachable = true;       // false: the distance was out of reach; the closest pose is given
-  bool within_limits = true;   // false: some angle lies outside its joint limits (not clamped)
+  bool reachable = true;      // false: the distance was out of reach; the closest pose is given
+  bool within_limits = true;  // false: some angle lies outside its joint limits (not clamped)
 };
 
 /// Angles that put the limb's end at `target`, given the world pose of the limb's base
@@ -38,15 +38,15 @@ double limb_swivel(const Model& model, LimbId limb, const Kinematics& k);
 
 /// The swivel angle's rate at the pose and rates of `state` (`k` holds its positions):
 /// ∇φ · q̇ over the root and hinge DOFs (the base's motion does not change the swivel).
-double limb_swivel_rate(const Model& model, LimbId limb, const BodyState& state, const Kinematics& k);
+double limb_swivel_rate(const Model& model, LimbId limb, const BodyState& state,
+                        const Kinematics& k);
 
 /// Velocity level: the 7 joint rates that give the end segment world linear velocity `v`
 /// (of the end joint), angular velocity `w` and swivel rate, with the base moving as in `k`
 /// (positions and velocities done).  Returns false at a singular configuration (limb
 /// straight or folded), where the rates are left at zero.
-bool limb_ik_velocity(const Model& model, LimbId limb, const BodyState& state,
-                      const Kinematics& k, const Vec3& v, const Vec3& w, double swivel_rate,
-                      std::array<double, 7>& qd);
+bool limb_ik_velocity(const Model& model, LimbId limb, const BodyState& state, const Kinematics& k,
+                      const Vec3& v, const Vec3& w, double swivel_rate, std::array<double, 7>& qd);
 
 /// The limb's part of the velocity level: rates that give the end joint velocity `v_rel` and the
 /// end segment angular velocity `w_rel` relative to what the base's own motion gives them.

@@ -1,10 +1,9 @@
 #include "core/math/bspline.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <string>
-
-#include <Eigen/Dense>
 
 #include "core/common/error.hpp"
 
@@ -14,7 +13,8 @@ CubicBSpline CubicBSpline::interpolate(const std::vector<double>& times,
                                        const std::vector<double>& values, double v0, double v1) {
   const int n = static_cast<int>(times.size());
   if (n < 2 || values.size() != times.size())
-    throw Error("B-spline needs at least 2 keys with one value each (got " + std::to_string(n) + ")");
+    throw Error("B-spline needs at least 2 keys with one value each (got " + std::to_string(n) +
+                ")");
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(times[i]) || !std::isfinite(values[i]))
       throw Error("B-spline key " + std::to_string(i) + " is not finite");
@@ -58,7 +58,9 @@ void CubicBSpline::evaluate(double t, double& value, double& velocity, double& a
   const int n = static_cast<int>(control_.size());
   t = std::clamp(t, knots_.front(), knots_.back());
   // Knot span k with knots[k] <= t < knots[k+1], k in [p, n-1].
-  int k = static_cast<int>(std::upper_bound(knots_.begin() + p, knots_.begin() + n, t) - knots_.begin()) - 1;
+  int k = static_cast<int>(std::upper_bound(knots_.begin() + p, knots_.begin() + n, t) -
+                           knots_.begin()) -
+          1;
   k = std::clamp(k, p, n - 1);
   // de Boor on the p+1 active control points, keeping the derivative control points too.
   double d[4], d1[3], d2[2];

@@ -14,8 +14,9 @@ class CubicBSpline {
   CubicBSpline() = default;
   /// The spline through (times[i], values[i]) with the given end velocities.  Times strictly
   /// increasing, >= 2 keys, all finite; throws kinedyn::Error otherwise.
-  static CubicBSpline interpolate(const std::vector<double>& times, const std::vector<double>& values,
-                                  double start_velocity = 0.0, double end_velocity = 0.0);
+  static CubicBSpline interpolate(const std::vector<double>& times,
+                                  const std::vector<double>& values, double start_velocity = 0.0,
+                                  double end_velocity = 0.0);
 
   double start() const { return knots_.empty() ? 0.0 : knots_.front(); }
   double end() const { return knots_.empty() ? 0.0 : knots_.back(); }

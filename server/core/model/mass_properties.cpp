@@ -37,7 +37,7 @@ MassProperties integrate_mass_properties(const TriangleMesh& mesh, double densit
     in[8] += d.y * (p0.z * g0y + p1.z * g1y + p2.z * g2y);
     in[9] += d.z * (p0.x * g0z + p1.x * g1z + p2.x * g2z);
   }
-  const double scale[10] = {1.0 / 6,  1.0 / 24, 1.0 / 24, 1.0 / 24,  1.0 / 60,
+  const double scale[10] = {1.0 / 6,  1.0 / 24, 1.0 / 24,  1.0 / 24,  1.0 / 60,
                             1.0 / 60, 1.0 / 60, 1.0 / 120, 1.0 / 120, 1.0 / 120};
   for (int i = 0; i < 10; ++i) in[i] *= scale[i] * density;
 

@@ -11,8 +11,8 @@ namespace kinedyn {
 
 struct MassProperties {
   double mass = 0.0;
-  Vec3 com{0.0};          // centre of mass, in the frame of the geometry
-  Mat3 inertia{0.0};      // about the centre of mass, same frame
+  Vec3 com{0.0};      // centre of mass, in the frame of the geometry
+  Mat3 inertia{0.0};  // about the centre of mass, same frame
 };
 
 struct TriangleMesh {

@@ -18,19 +18,19 @@
 namespace kinedyn {
 
 struct Dof {
-  std::string name;     // "<joint>_<axis>", e.g. "r_shoulder_z"
-  int segment = -1;     // the child segment this DOF moves
-  Axis axis = Axis::X;  // rotation axis in the joint frame
+  std::string name;                 // "<joint>_<axis>", e.g. "r_shoulder_z"
+  int segment = -1;                 // the child segment this DOF moves
+  Axis axis = Axis::X;              // rotation axis in the joint frame
   double lower = 0.0, upper = 0.0;  // joint limits, rad
   JointStrength strength;
 };
 
 struct Segment {
   std::string name;
-  std::string joint;          // name of the joint to the parent ("root" for the pelvis)
-  int parent = -1;            // index of the parent segment; -1 for the root
-  Vec3 joint_offset{0.0};     // joint position in the parent's frame
-  int first_dof = 0;          // this segment's DOFs are [first_dof, first_dof + dof_count)
+  std::string joint;       // name of the joint to the parent ("root" for the pelvis)
+  int parent = -1;         // index of the parent segment; -1 for the root
+  Vec3 joint_offset{0.0};  // joint position in the parent's frame
+  int first_dof = 0;       // this segment's DOFs are [first_dof, first_dof + dof_count)
   int dof_count = 0;
   MassProperties body;        // mass, com and inertia about the com, segment frame
   Capsule capsule;            // collision shape, segment frame
@@ -59,13 +59,13 @@ struct SoleVertex {
 
 struct Model {
   std::string name;
-  double height = 0.0;  // m, standing height (sole to vertex)
-  double mass = 0.0;    // kg, total
+  double height = 0.0;            // m, standing height (sole to vertex)
+  double mass = 0.0;              // kg, total
   std::vector<Segment> segments;  // topological order: parent index < child index
   std::vector<Dof> dofs;
   std::array<Limb, kLimbCount> limbs{};
   std::vector<SoleVertex> sole;
-  std::array<int, 3> back_dofs{};  // the back joint used by active control (2.5.2)
+  std::array<int, 3> back_dofs{};     // the back joint used by active control (2.5.2)
   double standing_root_height = 0.0;  // pelvis origin height with all angles zero, soles on y=0
 
   int dof_count() const { return static_cast<int>(dofs.size()); }
@@ -79,8 +79,8 @@ struct Model {
 /// Parses a model in the JSON model format (data/models/README.md), building mass
 /// properties from the shapes, scaled to `height` and `mass` (the file's, unless overridden
 /// by values > 0).  Throws kinedyn::Error naming the source and the reason.
-Model parse_model_json(const std::string& text, const std::string& source_name,
-                       double height = 0.0, double mass = 0.0);
+Model parse_model_json(const std::string& text, const std::string& source_name, double height = 0.0,
+                       double mass = 0.0);
 Model load_model_file(const std::string& path, double height = 0.0, double mass = 0.0);
 
 /// The shipped default humanoid (data/models/humanoid.json), 1.75 m and 70 kg by default.

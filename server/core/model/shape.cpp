@@ -29,7 +29,8 @@ namespace {
 TriangleMesh box_mesh(const Vec3& c, const Vec3& h) {
   TriangleMesh m;
   for (int i = 0; i < 8; ++i)
-    m.vertices.push_back(c + Vec3((i & 1) ? h.x : -h.x, (i & 2) ? h.y : -h.y, (i & 4) ? h.z : -h.z));
+    m.vertices.push_back(c +
+                         Vec3((i & 1) ? h.x : -h.x, (i & 2) ? h.y : -h.y, (i & 4) ? h.z : -h.z));
   // Two triangles per face; the quads below are listed clockwise seen from outside.
   const int f[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
                        {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
@@ -62,7 +63,8 @@ TriangleMesh ellipsoid_mesh(const Vec3& c, const Vec3& r, int n) {
       m.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
       m.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
     }
-  for (int j = 0; j < n; ++j) m.triangles.push_back({bottom, ring(rings - 1, j + 1), ring(rings - 1, j)});
+  for (int j = 0; j < n; ++j)
+    m.triangles.push_back({bottom, ring(rings - 1, j + 1), ring(rings - 1, j)});
   return m;
 }
 

@@ -11,20 +11,20 @@
 namespace kinedyn {
 
 struct TimedImpulse {
-  int frame = 0;           // applied before this frame's step
+  int frame = 0;  // applied before this frame's step
   int segment = -1;
-  Vec3 local_point{0.0};   // in the segment's frame
-  Vec3 impulse{0.0};       // N·s, world
+  Vec3 local_point{0.0};  // in the segment's frame
+  Vec3 impulse{0.0};      // N·s, world
 };
 
 struct RunFrame {
-  BodyState state;           // after the step
-  BodyState desired;         // the clip at the same time
+  BodyState state;    // after the step
+  BodyState desired;  // the clip at the same time
   double time = 0.0;
   SupportRegime regime = SupportRegime::Balanced;
   bool passive = false;
   PartControl arms, back, pelvis;
-  Eigen::VectorXd torque, stress, tau_max, tau_min;  // n
+  Eigen::VectorXd torque, stress, tau_max, tau_min;                     // n
   Eigen::VectorXd delta_passive, delta_arms, delta_back, delta_pelvis;  // 6 + n
   double max_stress_ratio = 0.0;  // of θ̈_tracking (what the controller was asked)
   int stressed_dofs = 0;
@@ -39,7 +39,7 @@ struct RunInput {
   SimulationSettings settings;
   double hand_load_kg = 0.0;  // split between the hands, at the palms
   std::vector<TimedImpulse> impulses;
-  int frames = -1;            // -1: the clip's length
+  int frames = -1;  // -1: the clip's length
 };
 
 /// Runs the character from the clip's first frame.  Throws kinedyn::Error for bad input.

@@ -12,7 +12,8 @@ void integrate_euler(const BodyAcceleration& acc, double dt, BodyState& s) {
   s.root_linear_velocity += acc.root_linear * dt;
   s.root_position += s.root_linear_velocity * dt;
   s.root_angular_velocity += acc.root_angular * dt;
-  s.root_orientation = glm::normalize(quat_from_rotation_vector(s.root_angular_velocity * dt) * s.root_orientation);
+  s.root_orientation =
+      glm::normalize(quat_from_rotation_vector(s.root_angular_velocity * dt) * s.root_orientation);
 }
 
 int apply_joint_limits(const Model& model, BodyState& s) {

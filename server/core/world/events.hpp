@@ -31,8 +31,8 @@ enum class EventKind : std::uint8_t {
   Fall,
   Recovered,  // a reaction has ended standing (3.5); detail: the reaction's kind
   Collision,
-  ActionRejected,  // a request the synthesizer rejected when it came to start it (detail: the
-                   // reason)
+  ActionRejected,   // a request the synthesizer rejected when it came to start it (detail: the
+                    // reason)
   ReactionStarted,  // the reaction generator started a reaction (3.5); detail: protective_step,
                     // fall or recovery; value: the flying foot (0 right, 1 left), the fall's
                     // direction (0 backward, 1 forward) or the untrackable DOF (recovery)
