@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "core/common/data_dir.hpp"
+#include "core/world/action_libraries.hpp"
 #include "core/world/character_factory.hpp"
 #include "core/world/world.hpp"
 #include "net/frame_encoder.hpp"
@@ -37,9 +38,16 @@ CharacterFactory& factory() {
   return f;
 }
 
+ActionLibraries& actions() {
+  static ActionLibraries a(kinedyn::source_dir() + "/data");
+  return a;
+}
+
 // A world of n characters standing on a 1.5 m grid, every (n / skirts)-th in a skirt, after its
-// first tick.
-std::unique_ptr<World> populated(int n, ThreadPool* pool, int skirts = 0, bool rest = false) {
+// first tick.  With `synth`, each has the server's motion synthesizer and reaction generator
+// (character_requests.cpp: it starts in `still`; falls and stand-ups, 3.5).
+std::unique_ptr<World> populated(int n, ThreadPool* pool, int skirts = 0, bool rest = false,
+                                 bool synth = false) {
   WorldSettings s;
   s.rest_idle_characters = rest;
   s.max_characters = n;
@@ -53,6 +61,11 @@ std::unique_ptr<World> populated(int n, ThreadPool* pool, int skirts = 0, bool r
     SpawnResult r =
         build_character(factory(), i + 1, humanoid(), at, 0.1 * i, skirt ? "skirt" : "");
     if (!r.character) std::abort();
+    if (synth) {
+      const auto lib = actions().for_model(humanoid())->current();
+      r.character->synth =
+          std::make_unique<CharacterSynth>(*humanoid(), lib->find("still"), lib->longest_action());
+    }
     w->submit(SpawnCommand{std::move(r.character)});
   }
   w->tick(nullptr);
@@ -60,6 +73,14 @@ std::unique_ptr<World> populated(int n, ThreadPool* pool, int skirts = 0, bool r
 }
 
 constexpr int kThreads = 2;  // this machine's cores (issue 7's goal is for 2 cores)
+
+// The pool size of BM_WorldTickFallen: kThreads, or KINEDYN_BENCH_THREADS (1 for instruction
+// counts under callgrind, whose --toggle-collect follows the calling thread only).
+int fallen_threads() {
+  const char* e = std::getenv("KINEDYN_BENCH_THREADS");
+  const int n = e ? std::atoi(e) : 0;
+  return n >= 1 ? n : kThreads;
+}
 
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -104,6 +125,67 @@ BENCHMARK(BM_WorldTick)
     ->Args({1000, 250, 0})
     ->Args({1000, 0, 1})
     ->Args({1000, 250, 1})
+    ->Iterations(30)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+int fallen_count(const World& w) {
+  int n = 0;
+  for (const auto& c : w.characters()) n += c->sim.fell;
+  return n;
+}
+
+// Outside the benchmark loop so that callgrind can count the measured ticks alone
+// (valgrind --tool=callgrind --collect-atstart=no --toggle-collect='*measured_tick*', with
+// KINEDYN_BENCH_THREADS=1).
+[[gnu::noinline]] void measured_tick(World& w) { w.tick(nullptr); }
+
+// A crowd where `fallen` of the n characters have been knocked over (the load test's random
+// impulses leave many on the ground, docs/loadtest.md): every character has the server's
+// synthesizer and reaction generator; at the first tick every (n / fallen)-th gets a 60 N·s
+// push at the chest, and after 1.5 s (45 ticks: the fall, then lying on the ground as a free
+// body until at rest, then the stand-up, 3.5.2) the next 30 ticks are measured.  Deterministic:
+// the same ticks of the same crowd every run.  Every character is stepped (resting off).
+void BM_WorldTickFallen(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const int fallen = static_cast<int>(st.range(1));
+  const int skirts = static_cast<int>(st.range(2));
+  ThreadPool pool(fallen_threads());
+  auto w = populated(n, &pool, skirts, false, true);
+  const int every = fallen > 0 ? std::max(1, n / fallen) : 0;
+  for (int i = 0, pushed = 0; every > 0 && i < n && pushed < fallen; i += every, ++pushed) {
+    ImpulseCommand p;
+    p.character = i + 1;
+    p.impulse.segment = humanoid()->find_segment("chest");
+    p.impulse.impulse = Vec3(60.0, 0.0, 0.0);
+    w->submit(p);
+  }
+  for (int i = 0; i < 45; ++i) w->tick(nullptr);
+  std::vector<double> ms;
+  int down = 0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    measured_tick(*w);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    st.SetIterationTime(s);
+    ms.push_back(1e3 * s);
+    down += fallen_count(*w);
+  }
+  st.counters["characters"] = n;
+  st.counters["skirts"] = w->garment_count();
+  st.counters["threads"] = pool.size();
+  st.counters["fallen"] = static_cast<double>(down) / static_cast<double>(ms.size());
+  st.counters["p50_ms"] = percentile(ms, 0.50);
+  st.counters["p99_ms"] = percentile(ms, 0.99);
+  st.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
+}
+BENCHMARK(BM_WorldTickFallen)
+    ->ArgNames({"characters", "fallen", "skirts"})
+    ->Args({100, 0, 0})
+    ->Args({100, 20, 0})
+    ->Args({1000, 0, 0})
+    ->Args({1000, 100, 0})
+    ->Args({1000, 250, 250})
     ->Iterations(30)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);

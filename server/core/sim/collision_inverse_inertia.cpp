@@ -80,6 +80,7 @@ bool prepare_inverse_inertia(const Model& model, const BodyState& state, const B
                 std::to_string(ws.coordinate_count - kRootDofs) + " DOFs; model '" + model.name +
                 "' has " + std::to_string(model.dof_count()));
   check_support(model, support);
+  ws.ready = false;
   const Eigen::MatrixXd& H = mass_matrix(model, state, loads, Base::Floating, ws.dynamics);
   bool positive = false;
   if (joint_impedance > 0.0) {
@@ -92,6 +93,7 @@ bool prepare_inverse_inertia(const Model& model, const BodyState& state, const B
   ws.support = support;
   ws.constraint_rows = 0;
   ws.constraint_rank = 0;
+  ws.ready = positive;
   if (!positive) return false;
   const int r = 6 * support.count;
   ws.constraint_rows = r;

@@ -70,6 +70,7 @@ struct InverseInertia {
   DynamicsWorkspace dynamics;    // H (dynamics.H) and FK positions (dynamics.kin) of the state
   InertiaFactorization factor;   // H = Lᵀ D L along the kinematic tree
   SupportingSegments support;
+  bool ready = false;  // the last prepare_inverse_inertia succeeded (H positive definite)
   std::array<Vec3, SupportingSegments::kMax> support_point{};
   int constraint_rows = 0;           // 6 × support.count
   int constraint_rank = 0;           // rank of G H⁻¹ Gᵀ kept by the pseudo-inverse

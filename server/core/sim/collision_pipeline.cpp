@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <string>
 
 #include "core/common/error.hpp"
@@ -30,6 +32,11 @@ void CollisionPipeline::reserve(const Model& model, int figures, int contacts) {
   rows_.reserve(contacts);
   velocities_.reserve(figures);
   involved_.reserve(figures);
+  involved_list_.reserve(figures);
+  island_parent_.reserve(figures);
+  island_id_.reserve(figures);
+  island_start_.reserve(figures + 1);
+  island_contacts_.reserve(contacts);
   correction_figures_.reserve(figures);
   translation_.reserve(figures);
   tipping_.reserve(figures);
@@ -78,7 +85,7 @@ void check_figure(const CollisionFigure& f, size_t i) {
 
 }  // namespace
 
-void CollisionPipeline::detect(std::span<const CollisionFigure> figures) {
+void CollisionPipeline::detect(std::span<const CollisionFigure> figures, ParallelRunner* runner) {
   const int nf = static_cast<int>(figures.size());
   // Checked first (the message is built only on failure).
   for (int i = 0; i < nf; ++i) {
@@ -102,13 +109,13 @@ void CollisionPipeline::detect(std::span<const CollisionFigure> figures) {
   capsules_.resize(first_capsule_[nf]);
   boxes_.resize(nf);
   const double margin = settings_.contact_margin;
-  for (int i = 0; i < nf; ++i) {
+  for_each_index(runner, nf, [&](int i) {
     const std::span<WorldCapsule> caps(capsules_.data() + first_capsule_[i],
                                        first_capsule_[i + 1] - first_capsule_[i]);
     pose_capsules(*figures[i].model, *figures[i].kinematics, caps);
     // Half the margin on each box: boxes overlap when their gap is under the margin.
     boxes_[i] = capsules_bounds(caps, 0.5 * margin);
-  }
+  });
   // 2. Broad phase.
   pairs_ = broad_.find_pairs(boxes_);
   // 3. Narrow phase: figure pairs, then the floor.
@@ -152,7 +159,8 @@ InverseInertia& CollisionPipeline::inverse_inertia_for(const Model& model) {
   return *inertias_.back();
 }
 
-void CollisionPipeline::build_rows(std::span<const CollisionFigure> figures) {
+void CollisionPipeline::build_rows(std::span<const CollisionFigure> figures,
+                                   ParallelRunner* runner) {
   const int nf = static_cast<int>(figures.size());
   const int nc = static_cast<int>(contacts_.size());
   // Contacts of each figure (counting sort, figure order then contact order).
@@ -171,6 +179,7 @@ void CollisionPipeline::build_rows(std::span<const CollisionFigure> figures) {
   if (static_cast<int>(rows_.size()) < nc) rows_.resize(nc);
   if (static_cast<int>(velocities_.size()) < nf) velocities_.resize(nf);
   involved_.assign(nf, 0);
+  involved_list_.clear();
   for (int k = 0; k < nc; ++k) {
     ContactRow& r = rows_[k];
     const Contact& c = contacts_[k];
@@ -180,37 +189,122 @@ void CollisionPipeline::build_rows(std::span<const CollisionFigure> figures) {
     r.restitution = ground ? settings_.ground_restitution : settings_.restitution;
     r.friction = ground ? settings_.ground_friction : settings_.friction;
   }
+  bool own_inertias = true;
   for (int i = 0; i < nf; ++i) {
     if (contact_start_[i] == contact_start_[i + 1]) continue;
     involved_[i] = 1;
+    involved_list_.push_back(i);
+    own_inertias = own_inertias && figures[i].inertia != nullptr;
+    const Model& m = *figures[i].model;
+    if (!figures[i].inertia) inverse_inertia_for(m);  // created here, not on the runner's threads
+    velocities_[i].resize(kRootDofs + m.dof_count());
+  }
+  // Each figure's rows are its own (its side of each contact's Jᵀ and K, its velocity): the
+  // figures are independent once each has its own inverse inertia workspace.
+  const int ni = static_cast<int>(involved_list_.size());
+  // An error (kinedyn::Error from a state the checks let through) leaves the runner's thread
+  // through its body only here, and is thrown again on the caller's.
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto one = [&](int u) {
+    const int i = involved_list_[u];
     const CollisionFigure& f = figures[i];
-    const Model& m = *f.model;
-    InverseInertia& inv = inverse_inertia_for(m);
-    const int nv = kRootDofs + m.dof_count();
-    velocities_[i].resize(nv);
-    generalized_velocity(*f.state, velocities_[i]);
-    const bool ok =
-        prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv, bracing(figures, i));
-    for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
-      const int k = contact_index_[u];
-      const Contact& c = contacts_[k];
-      ContactRow& r = rows_[k];
-      const bool side_a = c.figure_a == i;
-      auto& Jt = side_a ? r.Jt_a : r.Jt_b;
-      auto& K = side_a ? r.K_a : r.K_b;
-      Jt.resize(nv, 3);
-      K.resize(nv, 3);
-      inv.jacobian.resize(3, nv);
-      point_jacobian(m, inv.dynamics.kin, side_a ? c.segment_a : c.segment_b, c.point,
-                     inv.jacobian);
-      Jt = inv.jacobian.transpose();
-      if (ok) {
-        apply_inverse_inertia(inv, Jt, K);
-      } else {
-        K.setZero();  // cannot be factorized (never for a valid model): the figure does not move
-      }
+    try {
+      build_figure_rows(figures, i, f.inertia ? *f.inertia : inverse_inertia_for(*f.model));
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
+  };
+  for_each_index(own_inertias ? runner : nullptr, ni, one);
+  if (error) std::rethrow_exception(error);
+}
+
+void CollisionPipeline::build_figure_rows(std::span<const CollisionFigure> figures, int i,
+                                          InverseInertia& inv) {
+  const CollisionFigure& f = figures[i];
+  const Model& m = *f.model;
+  const int nv = kRootDofs + m.dof_count();
+  generalized_velocity(*f.state, velocities_[i]);
+  const bool ok =
+      prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv, bracing(figures, i));
+  for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
+    const int k = contact_index_[u];
+    const Contact& c = contacts_[k];
+    ContactRow& r = rows_[k];
+    const bool side_a = c.figure_a == i;
+    auto& Jt = side_a ? r.Jt_a : r.Jt_b;
+    auto& K = side_a ? r.K_a : r.K_b;
+    Jt.resize(nv, 3);
+    K.resize(nv, 3);
+    inv.jacobian.resize(3, nv);
+    point_jacobian(m, inv.dynamics.kin, side_a ? c.segment_a : c.segment_b, c.point, inv.jacobian);
+    Jt = inv.jacobian.transpose();
+    if (ok) {
+      apply_inverse_inertia(inv, Jt, K);
+    } else {
+      K.setZero();  // cannot be factorized (never for a valid model): the figure does not move
     }
   }
+}
+
+int CollisionPipeline::island_of(int figure) {
+  int r = figure;
+  while (island_parent_[r] != r) r = island_parent_[r];
+  while (island_parent_[figure] != r) {
+    const int next = island_parent_[figure];
+    island_parent_[figure] = r;
+    figure = next;
+  }
+  return r;
+}
+
+void CollisionPipeline::solve(ParallelRunner* runner) {
+  const int nf = static_cast<int>(involved_.size());
+  const int nc = static_cast<int>(contacts_.size());
+  const std::span<Contact> contacts(contacts_);
+  const std::span<ContactRow> rows(rows_.data(), nc);
+  const std::span<Eigen::VectorXd> velocities(velocities_.data(), nf);
+  if (!runner) {
+    solve_contacts(contacts, rows, velocities, settings_.iterations);
+    return;
+  }
+  // Islands: figures joined by contacts between them (the ground joins nothing: it does not
+  // move).  Each island's contacts in contact order, islands in the order of their first
+  // contact.
+  island_parent_.resize(nf);
+  for (int i : involved_list_) island_parent_[i] = i;
+  for (const Contact& c : contacts_)
+    if (c.figure_b != kGround) {
+      const int a = island_of(c.figure_a), b = island_of(c.figure_b);
+      if (a != b) island_parent_[std::max(a, b)] = std::min(a, b);
+    }
+  island_id_.assign(nf, -1);
+  island_start_.clear();
+  for (const Contact& c : contacts_) {
+    const int root = island_of(c.figure_a);
+    if (island_id_[root] < 0) {
+      island_id_[root] = static_cast<int>(island_start_.size());
+      island_start_.push_back(0);
+    }
+    ++island_start_[island_id_[root]];
+  }
+  const int islands = static_cast<int>(island_start_.size());
+  island_start_.push_back(0);
+  for (int k = 0, sum = 0; k <= islands; ++k) {
+    const int count = island_start_[k];
+    island_start_[k] = sum;
+    sum += count;
+  }
+  island_contacts_.resize(nc);
+  fill_cursor_.assign(island_start_.begin(), island_start_.end() - 1);
+  for (int k = 0; k < nc; ++k)
+    island_contacts_[fill_cursor_[island_id_[island_of(contacts_[k].figure_a)]]++] = k;
+  runner->parallel_for(islands, [&](int k) {
+    solve_contact_set(contacts, rows, velocities, settings_.iterations,
+                      std::span<const int>(island_contacts_)
+                          .subspan(island_start_[k], island_start_[k + 1] - island_start_[k]));
+  });
 }
 
 namespace {
@@ -264,25 +358,26 @@ void CollisionPipeline::tip_struck_figures(std::span<const CollisionFigure> figu
       else
         figure_impulse_.noalias() -= r.Jt_b * r.impulse;
     }
-    // The inverse inertia is shared by the figures of a model: prepare it for this one again.
-    InverseInertia& inv = inverse_inertia_for(m);
-    if (!prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv, bracing(figures, i)))
+    // The figure's own inverse inertia still holds its preparation (velocities, which the
+    // response changed, are no input of it); the shared one of a model is prepared for this
+    // figure again.
+    InverseInertia& inv = f.inertia ? *f.inertia : inverse_inertia_for(m);
+    if (!f.inertia &&
+        !prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv, bracing(figures, i)))
       continue;
+    if (!inv.ready) continue;
     tipping_[i] = tip_from_impulse(m, *f.state, f.loads, figure_impulse_, settings_.impact, inv);
   }
 }
 
-void CollisionPipeline::step(std::span<const CollisionFigure> figures) {
-  detect(figures);
+void CollisionPipeline::step(std::span<const CollisionFigure> figures, ParallelRunner* runner) {
+  detect(figures, runner);
   const int nf = static_cast<int>(figures.size());
-  const int nc = static_cast<int>(contacts_.size());
   // 4. Impulse response.
-  build_rows(figures);
-  solve_contacts(contacts_, std::span<ContactRow>(rows_.data(), nc),
-                 std::span<Eigen::VectorXd>(velocities_.data(), nf), settings_.iterations);
-  for (int i = 0; i < nf; ++i)
-    if (involved_[i] && velocities_[i].allFinite())
-      set_generalized_velocity(velocities_[i], *figures[i].state);
+  build_rows(figures, runner);
+  solve(runner);
+  for (int i : involved_list_)
+    if (velocities_[i].allFinite()) set_generalized_velocity(velocities_[i], *figures[i].state);
   tip_struck_figures(figures);
   // 5. Positional correction.
   correction_figures_.resize(nf);

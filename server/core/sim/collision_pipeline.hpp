@@ -25,6 +25,7 @@
 #include <span>
 #include <vector>
 
+#include "core/common/parallel_for.hpp"
 #include "core/sim/broad_phase.hpp"
 #include "core/sim/collision_contact.hpp"
 #include "core/sim/collision_inverse_inertia.hpp"
@@ -44,6 +45,11 @@ struct CollisionFigure {
   const BodyLoads* loads = nullptr;        // carried loads (may be null)
   const Kinematics* kinematics = nullptr;  // forward_kinematics positions of *state
   SupportingSegments support;              // feet the ground holds (none: falling / airborne)
+  // The figure's own inverse inertia workspace, built for its model (may be null: the stage's
+  // shared one of the model is used).  The stage prepares the figure's impulse response in it,
+  // overwriting what it held; when every figure in contact has one, their preparations run
+  // concurrently on step()'s runner.
+  InverseInertia* inertia = nullptr;
 };
 
 class CollisionPipeline {
@@ -61,12 +67,15 @@ class CollisionPipeline {
   /// Stages 1–3 only: find the contacts, change nothing.  Throws kinedyn::Error for a figure
   /// with a null model, state or kinematics, kinematics that do not match the state's root, or
   /// an invalid support.
-  void detect(std::span<const CollisionFigure> figures);
+  void detect(std::span<const CollisionFigure> figures, ParallelRunner* runner = nullptr);
 
   /// All stages.  Changes the velocities of figures in contact and translates their roots; the
   /// figures' kinematics are then stale by correction(i) (rotations unchanged): rerun
-  /// forward_kinematics, or add the correction to the origins.
-  void step(std::span<const CollisionFigure> figures);
+  /// forward_kinematics, or add the correction to the origins.  With a `runner`, the work of
+  /// separate figures (posing their capsules, preparing their inverse inertias and contact
+  /// rows) and of separate islands of contacts (collision_solver.hpp, solve_contact_set) runs
+  /// on its threads; the results are bitwise those without one.
+  void step(std::span<const CollisionFigure> figures, ParallelRunner* runner = nullptr);
 
   /// Results of the last detect / step.
   std::span<const Contact> contacts() const { return contacts_; }
@@ -87,7 +96,10 @@ class CollisionPipeline {
 
  private:
   InverseInertia& inverse_inertia_for(const Model& model);
-  void build_rows(std::span<const CollisionFigure> figures);
+  void build_rows(std::span<const CollisionFigure> figures, ParallelRunner* runner);
+  void build_figure_rows(std::span<const CollisionFigure> figures, int figure, InverseInertia& inv);
+  void solve(ParallelRunner* runner);
+  int island_of(int figure);
   void tip_struck_figures(std::span<const CollisionFigure> figures);
   double bracing(std::span<const CollisionFigure> figures, int figure) const;
 
@@ -104,6 +116,11 @@ class CollisionPipeline {
   std::vector<int> contact_start_, contact_index_, fill_cursor_;  // contacts per figure
   std::vector<Eigen::VectorXd> velocities_;
   std::vector<char> involved_;
+  std::vector<int> involved_list_;  // figures in contact, ascending
+  // Islands of the solver: figures joined by figure–figure contacts (union–find parents), the
+  // contacts of each island in contact order ([island_start_[k], island_start_[k + 1]) of
+  // island_contacts_).
+  std::vector<int> island_parent_, island_id_, island_start_, island_contacts_;
   std::vector<CorrectionFigure> correction_figures_;
   std::vector<Vec3> translation_;
   std::vector<TippingImpulse> tipping_;

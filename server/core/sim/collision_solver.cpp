@@ -70,29 +70,54 @@ Eigen::Vector3d friction_step(const ContactRow& r, const Eigen::Vector3d& u) {
 
 }  // namespace
 
-void solve_contacts(std::span<Contact> contacts, std::span<ContactRow> rows,
-                    std::span<Eigen::VectorXd> velocities, int iterations) {
-  const size_t count = std::min(contacts.size(), rows.size());
-  for (size_t i = 0; i < count; ++i) {
+namespace {
+
+// The sweeps over contacts index(0), …, index(count − 1).
+template <class Index>
+void sweep_contacts(std::span<Contact> contacts, std::span<ContactRow> rows,
+                    std::span<Eigen::VectorXd> velocities, int iterations, size_t count,
+                    Index index) {
+  for (size_t u = 0; u < count; ++u) {
+    const size_t i = index(u);
     prepare_row(contacts[i], rows[i], velocities);
     contacts[i].normal_velocity = rows[i].n.dot(relative_velocity(rows[i], velocities));
   }
   for (int it = 0; it < iterations; ++it) {
-    for (size_t i = 0; i < count; ++i) {
-      ContactRow& r = rows[i];
+    bool changed = false;
+    for (size_t u = 0; u < count; ++u) {
+      ContactRow& r = rows[index(u)];
       if (!r.active) continue;
-      const Eigen::Vector3d u = relative_velocity(r, velocities);
-      const Eigen::Vector3d P = r.block ? friction_step(r, u) : normal_step(r, u);
+      const Eigen::Vector3d v = relative_velocity(r, velocities);
+      const Eigen::Vector3d P = r.block ? friction_step(r, v) : normal_step(r, v);
       const Eigen::Vector3d dP = P - r.impulse;
       r.impulse = P;
-      if (dP[0] != 0.0 || dP[1] != 0.0 || dP[2] != 0.0) apply(r, dP, velocities);
+      if (dP[0] != 0.0 || dP[1] != 0.0 || dP[2] != 0.0) apply(r, dP, velocities), changed = true;
     }
+    // Nothing changed (every impulse and velocity is as before the sweep): the next sweep
+    // would compute the same steps from the same values, and so would every one after it.
+    if (!changed) break;
   }
-  for (size_t i = 0; i < count; ++i) {
+  for (size_t u = 0; u < count; ++u) {
+    const size_t i = index(u);
     const ContactRow& r = rows[i];
     contacts[i].normal_impulse = r.n.dot(r.impulse);
     contacts[i].impulse = Vec3(r.impulse[0], r.impulse[1], r.impulse[2]);
   }
+}
+
+}  // namespace
+
+void solve_contacts(std::span<Contact> contacts, std::span<ContactRow> rows,
+                    std::span<Eigen::VectorXd> velocities, int iterations) {
+  const size_t count = std::min(contacts.size(), rows.size());
+  sweep_contacts(contacts, rows, velocities, iterations, count, [](size_t u) { return u; });
+}
+
+void solve_contact_set(std::span<Contact> contacts, std::span<ContactRow> rows,
+                       std::span<Eigen::VectorXd> velocities, int iterations,
+                       std::span<const int> order) {
+  sweep_contacts(contacts, rows, velocities, iterations, order.size(),
+                 [&](size_t u) { return static_cast<size_t>(order[u]); });
 }
 
 }  // namespace kinedyn

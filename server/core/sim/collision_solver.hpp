@@ -68,4 +68,15 @@ struct ContactRow {
 void solve_contacts(std::span<Contact> contacts, std::span<ContactRow> rows,
                     std::span<Eigen::VectorXd> velocities, int iterations);
 
+/// The same sweeps over the contacts `order` lists (indices into contacts and rows, in that
+/// order) only.  For a set of contacts that shares no figure with the others (an island: a
+/// figure lying on the floor, two figures in contact with each other), the sequence of
+/// operations on its impulses and velocities is the one solve_contacts performs on them, so the
+/// results are bitwise the same, and islands may be solved concurrently.  A sweep that changes
+/// no impulse leaves the set exactly as it found it, so every later sweep would too: the sweeps
+/// stop there (also in solve_contacts).
+void solve_contact_set(std::span<Contact> contacts, std::span<ContactRow> rows,
+                       std::span<Eigen::VectorXd> velocities, int iterations,
+                       std::span<const int> order);
+
 }  // namespace kinedyn

@@ -10,36 +10,28 @@
 #include <thread>
 #include <vector>
 
+#include "core/common/parallel_for.hpp"
+
 namespace kinedyn::world {
 
-class ThreadPool {
+class ThreadPool final : public ParallelRunner {
  public:
   /// `threads` >= 1 counts the caller of parallel_for; 0 means std::thread::hardware_concurrency.
   explicit ThreadPool(int threads = 0);
-  ~ThreadPool();
+  ~ThreadPool() override;
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   int size() const { return static_cast<int>(workers_.size()) + 1; }
 
-  /// Calls body(i) for every i in [0, count), spread over the pool; returns when all are done.
-  /// One parallel_for runs at a time (callers from several threads take turns).
-  template <class Body>
-  void parallel_for(int count, Body&& body) {
-    if (count <= 0) return;
-    using B = std::remove_reference_t<Body>;
-    run(
-        count,
-        [](void* ctx, int begin, int end) {
-          B& b = *static_cast<B*>(ctx);
-          for (int i = begin; i < end; ++i) b(i);
-        },
-        const_cast<void*>(static_cast<const void*>(&body)));
-  }
+  // parallel_for(count, body) (ParallelRunner): body(i) for every i in [0, count), spread over
+  // the pool; returns when all are done.  One parallel_for runs at a time (callers from several
+  // threads take turns), so a body must not call parallel_for on the same pool.
+
+ protected:
+  void run(int count, RangeFn fn, void* ctx) override;
 
  private:
-  using RangeFn = void (*)(void*, int, int);
-  void run(int count, RangeFn fn, void* ctx);
   void worker_loop();
   void work_on_current_job();
 

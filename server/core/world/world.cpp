@@ -187,6 +187,9 @@ void World::collide() {
     f.state = &c.state;
     f.loads = &c.sim.loads;
     f.kinematics = &c.kinematics;
+    // Its own workspace (the simulator's, free until the next step's impulses): the figures'
+    // impulse responses are prepared in parallel.
+    f.inertia = &c.ws.inverse_inertia;
     int segs[SupportingSegments::kMax];
     const int ns = supporting_segments(*c.model, c.sim, segs, SupportingSegments::kMax);
     for (int i = 0; i < ns; ++i) f.support.add(segs[i]);
@@ -195,18 +198,18 @@ void World::collide() {
   }
   if (figures_.empty()) return;
   try {
-    collisions_.step(figures_);
+    collisions_.step(figures_, pool_);
   } catch (const Error&) {
     return;  // invalid figures are filtered above; nothing is changed when it throws first
   }
-  for (size_t i = 0; i < figures_.size(); ++i) {
-    const int fi = static_cast<int>(i);
+  // Each touched character takes its new state back (its own data only: in parallel).
+  for_each_index(pool_, static_cast<int>(figures_.size()), [&](int fi) {
     const Vec3 d = collisions_.correction(fi);
-    if (d == Vec3(0.0) && collisions_.contact_indices(fi).empty()) continue;
-    Character& c = *figure_characters_[i];
+    if (d == Vec3(0.0) && collisions_.contact_indices(fi).empty()) return;
+    Character& c = *figure_characters_[fi];
     // A standing figure is moved apart whole, its feet with it: that moves its placement (the
     // clip's frame and the feet's anchors in it), not its pose relative to its feet.
-    if (figures_[i].support.count > 0) c.placement.offset += Vec3(d.x, 0.0, d.z);
+    if (figures_[fi].support.count > 0) c.placement.offset += Vec3(d.x, 0.0, d.z);
     // Struck harder than its soles hold: it tips about the polygon's edge (in its own frame).
     TippingImpulse tip = collisions_.tipping(fi);
     if (tip.tips) {
@@ -216,7 +219,7 @@ void World::collide() {
     }
     sync_from_world_state(c);
     wake(c);
-  }
+  });
   for (const Contact& k : collisions_.contacts()) {
     if (k.figure_b == kGround) continue;
     for (const int side : {k.figure_a, k.figure_b}) {

@@ -4,9 +4,10 @@
 //   1. apply the commands queued since the last tick, in arrival order;
 //   2. step every character in parallel on the thread pool (character_step.hpp: impulses,
 //      forces, loads, tracking + dynamic control + simulator);
-//   3. the collision stage, serial, over all characters at once (collision_pipeline.hpp:
-//      figure–figure contacts and the ground under falling figures, impulses through each
-//      figure's inverse inertia, positional correction); COLLISION events;
+//   3. the collision stage over all characters at once (collision_pipeline.hpp: figure–figure
+//      contacts and the ground under falling figures, impulses through each figure's inverse
+//      inertia, positional correction), its per-figure work and its islands of contacts on the
+//      thread pool; COLLISION events;
 //   4. every garment in parallel: cloth dynamics against its body's capsules, smoothing and
 //      tessellation (cloth_simulation.hpp);
 //   5. hand the frame to the listener (the server encodes and streams it).
