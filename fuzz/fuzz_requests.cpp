@@ -135,7 +135,7 @@ struct Run {
   void close_current() {
     const std::size_t i = current % sessions.size();
     v1::CloseSessionResponse resp;
-    check("CloseSession", close_session(st, *sessions[i], {}, resp));
+    check("CloseSession", close_session(st, *sessions[i], v1::CloseSessionRequest{}, resp));
     sessions.erase(sessions.begin() + static_cast<long>(i));
   }
 

@@ -13,7 +13,14 @@ namespace kinedyn::net {
 /// `client`: who asks (client_address of the peer), for the per-client session cap.
 grpc::Status open_session(ServerState&, const v1::OpenSessionRequest&, v1::OpenSessionResponse&,
                           const std::string& client = "local");
+/// CloseSession: as below, its streams ending with UNAUTHENTICATED "session N closed:
+/// CloseSession; ...".
 grpc::Status close_session(ServerState&, const Session&, const v1::CloseSessionRequest&,
+                           v1::CloseSessionResponse&);
+/// Closes `session` (CloseSession, the idle reaper): its token unknown from now on, every stream
+/// it opened in any world ended with `why`, its worlds closed, its characters elsewhere
+/// despawned, its places under the session caps freed.
+grpc::Status close_session(ServerState&, const Session&, const grpc::Status& why,
                            v1::CloseSessionResponse&);
 
 grpc::Status create_world(ServerState&, const Session&, const v1::CreateWorldRequest&,

@@ -1,8 +1,19 @@
 #include "net/server_state.hpp"
 
+#include "net/random_hex.hpp"
 #include "net/status.hpp"
 
 namespace kinedyn::net {
+
+namespace {
+
+// "" if getrandom fails: then a client cannot tell a restart from a closed session, and says so.
+std::string random_instance() {
+  std::string s;
+  return random_hex128(s) ? s : std::string();
+}
+
+}  // namespace
 
 ServerState::ServerState(ServerOptions options)
     : models(options.data_dir),
@@ -10,7 +21,8 @@ ServerState::ServerState(ServerOptions options)
       factory(options.data_dir),
       action_libraries(options.data_dir),
       pool(options.threads),
-      options_(std::move(options)) {}
+      options_(std::move(options)),
+      instance_(random_instance()) {}
 
 ServerState::~ServerState() { loop.stop(); }
 

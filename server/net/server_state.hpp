@@ -65,6 +65,8 @@ class ServerState {
   ~ServerState();
 
   const ServerOptions& options() const { return options_; }
+  /// Random per process (OpenSessionResponse.server_instance).
+  const std::string& instance() const { return instance_; }
 
   /// Starts the worlds' clock.
   void start();
@@ -106,6 +108,7 @@ class ServerState {
 
  private:
   const ServerOptions options_;
+  const std::string instance_;
   std::atomic<bool> shutting_down_{false};
   const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };

@@ -25,7 +25,6 @@ int reap_idle_sessions(ServerState& st, double idle_seconds, std::int64_t now_ms
   if (idle_seconds <= 0.0 || st.shutting_down()) return 0;
   const auto limit_ms = static_cast<std::int64_t>(std::llround(idle_seconds * 1000.0));
   std::vector<std::shared_ptr<Session>> idle;
-  std::vector<std::shared_ptr<WorldHub>> hubs;
   {
     // authenticate() touches a session under this lock: a request that found the token before
     // the scan made the session younger than `now_ms` (not idle), one after it finds no token.
@@ -37,24 +36,21 @@ int reap_idle_sessions(ServerState& st, double idle_seconds, std::int64_t now_ms
       s->activity->close();  // no world, character or stream is made for it from now on
       st.sessions.erase(s->token);
     }
-    for (const auto& [id, w] : st.worlds) hubs.push_back(w.hub);
   }
   for (const auto& s : idle) {
     const double idle_s = static_cast<double>(s->activity->idle_ms(now_ms)) / 1000.0;
     const grpc::Status why = unauthenticated(
         "session " + std::to_string(s->id) + " closed: no request and no frame read for " +
         seconds_text(idle_seconds) + " s (--session-idle-seconds); open a new session");
-    // Its streams in any world (its own worlds' other streams end when close_session closes
-    // them).  A stream with a write in flight finishes once that write completes.
-    int streams = 0;
-    for (const auto& h : hubs) streams += h->end_session(s->id, why);
+    // Its streams in any world end saying why (its own worlds' other streams end when
+    // close_session closes them).
     v1::CloseSessionResponse resp;
-    close_session(st, *s, {}, resp);
+    close_session(st, *s, why, resp);
     log(LogLevel::Info, "session_reaped",
         {{"session", s->id},
          {"client", s->client_name},
          {"idle_s", idle_s},
-         {"streams_ended", streams},
+         {"streams_ended", resp.streams_ended()},
          {"characters_despawned", resp.characters_despawned()},
          {"worlds_closed", resp.worlds_closed()}});
   }

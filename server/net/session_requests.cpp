@@ -1,10 +1,7 @@
 // OpenSession and CloseSession.
-#include <sys/random.h>
-
-#include <cerrno>
-
 #include "core/world/command_checks.hpp"
 #include "net/log.hpp"
+#include "net/random_hex.hpp"
 #include "net/requests.hpp"
 #include "net/status.hpp"
 #include "net/wire.hpp"
@@ -12,27 +9,6 @@
 namespace kinedyn::net {
 
 namespace {
-
-// 128 bits from the kernel's CSPRNG (getrandom(2), the source of /dev/urandom) as 32 hex
-// digits: unguessable session tokens, independent of the session id and of every other token.
-// std::random_device is not used: what it draws from is the library's choice.
-bool new_token(std::string& t) {
-  unsigned char bytes[16];
-  std::size_t got = 0;
-  while (got < sizeof bytes) {
-    const ssize_t n = getrandom(bytes + got, sizeof bytes - got, 0);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    got += static_cast<std::size_t>(n);
-  }
-  static const char* hex = "0123456789abcdef";
-  t.clear();
-  for (unsigned char b : bytes) {
-    t += hex[b >> 4];
-    t += hex[b & 15u];
-  }
-  return true;
-}
 
 // Compares without an early exit, so timing does not reveal how much of a guess was right.
 bool same_secret(const std::string& a, const std::string& b) {
@@ -53,7 +29,8 @@ grpc::Status open_session(ServerState& st, const v1::OpenSessionRequest& req,
     return unauthenticated(req.secret().empty() ? "secret: this server requires a secret"
                                                 : "secret: wrong secret");
   std::string token;
-  if (!new_token(token)) return internal_error("session token: getrandom failed");
+  // Unguessable, and unrelated to the session id and to every other token.
+  if (!random_hex128(token)) return internal_error("session token: getrandom failed");
   std::shared_ptr<Session> session;
   {
     std::lock_guard<std::mutex> lock(st.mutex);
@@ -76,6 +53,7 @@ grpc::Status open_session(ServerState& st, const v1::OpenSessionRequest& req,
   resp.set_token(session->token);
   resp.set_session_id(session->id);
   resp.set_tick_hz(o.tick_hz);
+  resp.set_server_instance(st.instance());
   v1::ServerLimits* l = resp.mutable_limits();
   l->set_max_characters_per_session(o.max_characters_per_session);
   l->set_max_characters_per_world(o.max_characters_per_world);
@@ -93,9 +71,20 @@ grpc::Status open_session(ServerState& st, const v1::OpenSessionRequest& req,
 
 grpc::Status close_session(ServerState& st, const Session& session, const v1::CloseSessionRequest&,
                            v1::CloseSessionResponse& resp) {
-  // Its worlds close (which despawns everything in them); its characters elsewhere despawn.
+  return close_session(
+      st, session,
+      unauthenticated("session " + std::to_string(session.id) +
+                      " closed: CloseSession; its streams end with it; open a new session"),
+      resp);
+}
+
+grpc::Status close_session(ServerState& st, const Session& session, const grpc::Status& why,
+                           v1::CloseSessionResponse& resp) {
+  // Its streams end (in every world), its worlds close (which despawns everything in them), its
+  // characters elsewhere despawn.
   std::vector<world::WorldId> own_worlds;
   std::vector<world::CharacterId> own_characters;
+  std::vector<std::shared_ptr<WorldHub>> hubs;
   {
     std::lock_guard<std::mutex> lock(st.mutex);
     // From here on the token is unknown, and a request of this session already past its
@@ -103,9 +92,18 @@ grpc::Status close_session(ServerState& st, const Session& session, const v1::Cl
     // CreateWorld and joining a stream check the flag under this lock.
     session.activity->close();
     st.sessions.erase(session.token);
-    for (auto& [id, w] : st.worlds)
+    for (auto& [id, w] : st.worlds) {
       if (w.owner == session.id) own_worlds.push_back(id);
+      hubs.push_back(w.hub);
+    }
   }
+  // Before its worlds close, so that its own streams there say why too.  A stream joining now
+  // is either ended here or refused by WorldHub::add (it checks the flag set above under the
+  // hub's lock, which end_session takes).  A stream with a write in flight ends once that write
+  // completes.
+  std::uint32_t streams = 0;
+  for (const auto& h : hubs) streams += static_cast<std::uint32_t>(h->end_session(session.id, why));
+  hubs.clear();
   std::uint32_t despawned = 0;
   for (world::WorldId id : own_worlds) {
     v1::CloseWorldRequest r;
@@ -136,10 +134,12 @@ grpc::Status close_session(ServerState& st, const Session& session, const v1::Cl
   }
   resp.set_characters_despawned(despawned);
   resp.set_worlds_closed(static_cast<std::uint32_t>(own_worlds.size()));
+  resp.set_streams_ended(streams);
   log(LogLevel::Info, "session_closed",
       {{"session", session.id},
        {"characters_despawned", despawned},
-       {"worlds_closed", own_worlds.size()}});
+       {"worlds_closed", own_worlds.size()},
+       {"streams_ended", streams}});
   return grpc::Status::OK;
 }
 

@@ -2,6 +2,7 @@
 from its streams for --session-idle-seconds is closed as CloseSession closes it (its worlds
 closed, its characters despawned, its token unknown, its place freed), and its streams end with
 UNAUTHENTICATED saying why; a viewer that only reads, or a client that only asks, stays open.
+CloseSession ends the session's streams in every world the same way.
 Against the real kinedyn-server on an ephemeral loopback port (test_server.py's helpers), with a
 2 s idle time.
 """
@@ -192,31 +193,54 @@ def test_a_viewer_that_only_reads_and_a_client_that_only_asks_stay_open(server):
         c.call("CloseSession", session_pb2.CloseSessionRequest())
 
 
-def test_a_play_stream_that_outlives_its_session_commands_nothing(server):
+def closed_by_close_session(session_id):
+    return f"session {session_id} closed: CloseSession; its streams end with it; open a new session"
+
+
+def test_close_session_ends_its_streams_in_every_world(server):
+    """CloseSession ends every stream the session opened, in its own worlds and in others',
+    with UNAUTHENTICATED saying why; the other sessions' streams of the same worlds go on."""
     host = Client(server, "host")
-    w = host.world("hosted")
+    hw = host.world("hosted")
+    host.spawn(hw)
     guest = Client(server, "guest")
-    play = UnreadPlay(server.stub, guest.md, w)
-    spawn = worlds_pb2.SpawnRequest(model="humanoid", position=common_pb2.Vec3(x=1.0))
-    play.send(1, spawn=spawn)
-    results = {}
-    for r in play.responses:
-        if r.HasField("result"):
-            results[r.result.request_id] = r.result
-            break
-    assert results[1].code == 0 and results[1].spawn.character_id > 0
-    list_worlds(host)  # the host stays open (its world with it) through the rest
-    guest.call("CloseSession", session_pb2.CloseSessionRequest())
-    # The stream stays (frames of the host's world are public to it), but it acts for nobody.
-    play.send(2, spawn=spawn)
-    for r in play.responses:
-        if r.HasField("result"):
-            results[r.result.request_id] = r.result
-            break
-    assert results[2].code == grpc.StatusCode.UNAUTHENTICATED.value[0]
-    assert results[2].message == f"session {guest.session_id} is closed"
-    assert wait_for(lambda: host.stats(w).worlds[0].characters == 0)  # the first went with the session
+    gw = guest.world("guest-world")
+    guest.spawn(gw)
+    host_frames = host.stream(hw, timeout=60)
+    host_ticks = [next(host_frames).tick]
+    # The guest's streams: StreamFrames of the host's world and of its own, a Play in the host's.
+    in_host = guest.stream(hw, timeout=60)
+    in_own = guest.stream(gw, timeout=60)
+    assert next(in_host).world_id == hw and next(in_own).world_id == gw
+    play = UnreadPlay(server.stub, guest.md, hw)
+    play.send(1, spawn=worlds_pb2.SpawnRequest(model="humanoid", position=common_pb2.Vec3(x=1.0)))
+    result = next(r.result for r in play.responses if r.HasField("result"))
+    assert result.request_id == 1 and result.code == 0 and result.spawn.character_id > 0
+    assert wait_for(lambda: host.stats(hw).worlds[0].subscribers == 3)
+
+    resp = guest.call("CloseSession", session_pb2.CloseSessionRequest())
+    assert (resp.streams_ended, resp.worlds_closed, resp.characters_despawned) == (3, 1, 2)
+    line = [x for x in server.log_events("session_closed") if f" session={guest.session_id} " in x]
+    assert line and " streams_ended=3" in line[0], line
+    why = (grpc.StatusCode.UNAUTHENTICATED, closed_by_close_session(guest.session_id))
+    for stream in (in_host, in_own, play.responses):
+        held, err = drain(stream)
+        assert (err.code(), err.details()) == why, (held, err)
+        assert held < 200, held
     play.close()
+    # The host's world, its character and its own stream are untouched.
+    assert wait_for(lambda: host.stats(hw).worlds[0].subscribers == 1)
+    assert wait_for(lambda: host.stats(hw).worlds[0].characters == 1)  # the Play spawn went with the guest
+    assert set(list_worlds(host)) == {hw}
+    for f in host_frames:  # (unread meanwhile, it lost frames: its queue holds 4)
+        host_ticks.append(f.tick)
+        if len(host_ticks) >= 10:
+            break
+    assert host_ticks == sorted(set(host_ticks)) and len(host_ticks) == 10, host_ticks
+    # A stream opened with the closed token is refused, like any request.
+    assert status_of(lambda: next(guest.stream(hw, timeout=10))) == (
+        grpc.StatusCode.UNAUTHENTICATED, "authorization: unknown or closed session token")  # fmt: skip
+    host_frames.cancel()
     host.call("CloseSession", session_pb2.CloseSessionRequest())
 
 
