@@ -29,7 +29,11 @@ A lost server stops the fight: the client reconnects for up to `reconnect_second
 connection to a server that stayed up resumes the fight, frames in the gap missing), but a
 server that restarted has lost the fight's world, and one that does not come back is gone.
 Then a SERVER_LOST record is written, the recording and the GIF of what arrived are closed and
-drawn, and FightStopped is raised (`kinedyn fight` exits with status 3).
+drawn, and FightStopped is raised (`kinedyn fight` exits with status 3).  A lost session stops
+it the same way, with a SESSION_LOST record: the server refused the fight's session (closed as
+idle after the client stopped reading for --session-idle-seconds, e.g. stopped in a debugger),
+and the fight's world closed with it; the client has opened a new session, but the fight is
+gone.
 """
 
 from __future__ import annotations
@@ -60,15 +64,25 @@ class ScriptError(ValueError):
 
 
 class FightStopped(Exception):
-    """The server was lost mid-fight.  `error` is why (a KinedynError), `result` what was
-    written (a FightResult over the frames that arrived), `tick` the last tick received."""
+    """The server (or the fight's session) was lost mid-fight.  `error` is why (a
+    KinedynError), `kind` "SERVER_LOST" or "SESSION_LOST", `result` what was written (a
+    FightResult over the frames that arrived), `tick` the last tick received."""
 
     def __init__(self, error, result, tick: int):
         self.error, self.result, self.tick = error, result, tick
+        self.kind = lost_kind(error)
+        what = "session" if self.kind == "SESSION_LOST" else "server"
         super().__init__(
-            f"server lost at tick {tick}: {error}; stopped after {result.frames} frames and "
+            f"{what} lost at tick {tick}: {error}; stopped after {result.frames} frames and "
             f"{len(result.events)} events"
         )
+
+
+def lost_kind(exc: KinedynError) -> str:
+    """SESSION_LOST when the server refused the session (it closed it: its worlds are gone),
+    SERVER_LOST otherwise."""
+    back = getattr(exc, "reconnect", None)
+    return "SESSION_LOST" if back is not None and back.cause == "closed" else "SERVER_LOST"
 
 
 def server_lost(exc: KinedynError) -> bool:
@@ -360,9 +374,10 @@ def run_fight(
                 raise
             lost = exc
             tick = recorder.tick if recorder else 0
-            log({"source": "client", "kind": "SERVER_LOST", "tick": tick, "status": exc.code.name,
+            kind = lost_kind(exc)
+            log({"source": "client", "kind": kind, "tick": tick, "status": exc.code.name,
                  "detail": exc.message, "frames": recorder.frames if recorder else 0},
-                f"server lost at tick {tick}: {exc.code.name}: {exc.message}; stopping")  # fmt: skip
+                f"{kind.split('_')[0].lower()} lost at tick {tick}: {exc.code.name}: {exc.message}; stopping")  # fmt: skip
         if stream:
             stream.cancel()
         if recorder:

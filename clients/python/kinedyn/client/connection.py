@@ -10,9 +10,11 @@
 
 Every call adds the session's bearer token; failures raise KinedynError (status + message).
 
-When the server goes away (UNAVAILABLE) a client from connect() reconnects with bounded,
-jittered exponential backoff (connect(reconnect=Backoff(...)); None turns it off) and frame
-streams resubscribe; what survives a server restart and what does not is in reconnect.py.
+When the server goes away (UNAVAILABLE), or refuses the session's token (UNAUTHENTICATED: it
+restarted while the client was quiet, or closed the session as idle), a client from connect()
+reconnects with bounded, jittered exponential backoff (connect(reconnect=Backoff(...)); None
+turns it off), opening a new session when the old one is gone, and frame streams resubscribe;
+what survives and what does not is in reconnect.py.
 """
 
 from __future__ import annotations
@@ -75,10 +77,20 @@ DEFAULT_RECONNECT = Backoff()
 # Calls that change nothing: sent again after a reconnect.  Others are not (the server may or
 # may not have applied them before it went away) and fail with what the reconnect found.
 _READ_ONLY = frozenset({"ListWorlds", "ListActions", "GetStats"})
+# Calls that need nothing of the old session: sent again on the new session when the server
+# refused the old token (UNAUTHENTICATED: then it applied nothing of the call).
+_SESSION_FREE = _READ_ONLY | {"CreateWorld", "UploadClip"}
 # Reconnect attempts that fail with these are tried again; anything else ends the reconnect.
 _RETRIABLE = frozenset(
     {grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.DEADLINE_EXCEEDED, grpc.StatusCode.RESOURCE_EXHAUSTED}
 )
+
+
+def session_refused(error: KinedynError) -> bool:
+    """Whether `error` is the server refusing the session (UNAUTHENTICATED on a call that sent
+    the token: unknown after a restart, or closed by the idle reaper / CloseSession).  The server
+    applies nothing of a call it refuses so."""
+    return error.code == grpc.StatusCode.UNAUTHENTICATED and error.rpc != "OpenSession"
 
 
 class ReconnectAborted(Exception):
@@ -148,6 +160,7 @@ class Session:
     session_id: int
     tick_hz: float
     limits: session_pb2.ServerLimits
+    server_instance: str = ""  # the server process's random id: another after a restart
 
 
 @dataclasses.dataclass
@@ -253,7 +266,10 @@ class Client:
     def call(self, rpc: str, request, timeout: float | None = 30.0, reconnect: bool = True):
         """Any unary RPC by name, with the token; raises KinedynError.  When the server is
         unavailable the client reconnects (if it may), sends a read-only call again, and fails
-        any other call with what the reconnect found (SessionResetError after a restart)."""
+        any other call with what the reconnect found (SessionResetError after a restart).  When
+        the server refuses the token the client opens a new session and sends again a call that
+        needs nothing of the old one (read-only, CreateWorld, UploadClip); any other fails with
+        SessionResetError (code UNAUTHENTICATED; it was not applied)."""
         if self._closed:
             raise KinedynError(grpc.StatusCode.CANCELLED, "the client is closed", rpc)
         link = self._link
@@ -267,29 +283,47 @@ class Client:
             back = self.recover(link.generation, error)
         except ReconnectAborted:
             raise KinedynError(grpc.StatusCode.CANCELLED, "the client is closed", rpc) from None
-        if rpc in _READ_ONLY:
+        refused = session_refused(error)
+        if rpc in _READ_ONLY or (refused and rpc in _SESSION_FREE):
             return self.call(rpc, request, timeout, reconnect=False)
+        if refused:
+            reset = SessionResetError(
+                error.code,
+                f"{error.message}; {back}; {rpc} was not applied and not sent again: the old session's "
+                "characters and worlds are gone",
+                rpc,
+            )
+            reset.reconnect = back
+            raise reset
         if back.session_kept:
             raise KinedynError(
                 grpc.StatusCode.UNAVAILABLE,
                 f"{error.message}; {back}; {rpc} was not sent again (it may or may not have been applied)",
                 rpc,
             )
-        raise SessionResetError(
+        reset = SessionResetError(
             grpc.StatusCode.UNAVAILABLE,
             f"{error.message}; {back}; {rpc} was not retried: worlds and characters do not survive a "
             "server restart",
             rpc,
         )
+        reset.reconnect = back
+        raise reset
 
     def may_reconnect(self, error: KinedynError) -> bool:
-        """Whether `error` is the server going away and this client reconnects."""
+        """Whether `error` is the server going away (UNAVAILABLE) or refusing the session
+        (session_refused) and this client reconnects."""
         return (
             self.reconnect_policy is not None
-            and not self._closed
-            and error.code == grpc.StatusCode.UNAVAILABLE
+            and not self.closing
+            and (error.code == grpc.StatusCode.UNAVAILABLE or session_refused(error))
             and not isinstance(error, ServerLostError)
         )
+
+    @property
+    def closing(self) -> bool:
+        """close() has been called (its streams end without reconnecting)."""
+        return self._closed or self._closing.is_set()
 
     def recover(self, generation: int, error: KinedynError, abort=None) -> Reconnected:
         """Reconnects after `error` hit a call made on link `generation`; returns what it found.
@@ -318,9 +352,11 @@ class Client:
         rng = random.Random()
         start = time.monotonic()
         old = self._link
+        refused = session_refused(error)
         log.warning(
-            "lost %s (%s: %s); reconnecting session %d (backoff %g s x%g up to %g s, jitter %g, give up after %s)",
-            self.address, error.code.name, error.message, old.session.session_id, policy.initial,
+            "%s %s (%s: %s); %s session %d (backoff %g s x%g up to %g s, jitter %g, give up after %s)",
+            "session refused by" if refused else "lost", self.address, error.code.name, error.message,
+            "replacing" if refused else "reconnecting", old.session.session_id, policy.initial,
             policy.multiplier, policy.max_delay, policy.jitter,
             f"{policy.max_elapsed:g} s" if policy.max_elapsed is not None else f"{policy.max_attempts} attempts",
         )  # fmt: skip
@@ -330,7 +366,7 @@ class Client:
                 raise ReconnectAborted()
             attempt += 1
             try:
-                kept, channel, session = self._attempt(policy, old)
+                kept, channel, session, why = self._attempt(policy, old, refused, error)
             except KinedynError as exc:
                 if exc.code not in _RETRIABLE:
                     log.error("reconnect to %s stopped: %s", self.address, exc)
@@ -340,7 +376,7 @@ class Client:
                 self._retired.append(old.channel)
                 self._bind(channel, session, old.generation + 1)
                 back = Reconnected(kept, old.session.session_id, session.session_id, attempt,
-                                   time.monotonic() - start)  # fmt: skip
+                                   time.monotonic() - start, why, _gone_how(old.session, session, kept))  # fmt: skip
                 log.info("reconnected to %s: %s", self.address, back)
                 return back
             elapsed = time.monotonic() - start
@@ -364,21 +400,25 @@ class Client:
                     raise ReconnectAborted()
                 time.sleep(min(left, 0.05))
 
-    def _attempt(self, policy: Backoff, old: _Link):
+    def _attempt(self, policy: Backoff, old: _Link, refused: bool, error: KinedynError):
         """One try on a fresh channel: the old token still known (session kept), or a new
-        session.  Returns (kept, channel, session); raises KinedynError."""
+        session (at once when the server has refused the token).  Returns (kept, channel,
+        session, the server's message refusing the old token or ""); raises KinedynError."""
         channel = self._open_channel()
         try:
             stub = animation_pb2_grpc.AnimationStub(channel)
-            try:
-                stub.ListWorlds(
-                    worlds_pb2.ListWorldsRequest(), metadata=old.metadata, timeout=policy.attempt_timeout
-                )
-                return True, channel, old.session
-            except grpc.RpcError as err:
-                if err.code() != grpc.StatusCode.UNAUTHENTICATED:
-                    raise KinedynError.from_rpc_error(err, "ListWorlds") from None
-            return False, channel, _open_session(stub, self._name, self._secret, policy.attempt_timeout)
+            why = error.message if refused else ""
+            if not refused:
+                try:
+                    stub.ListWorlds(
+                        worlds_pb2.ListWorldsRequest(), metadata=old.metadata, timeout=policy.attempt_timeout
+                    )
+                    return True, channel, old.session, ""
+                except grpc.RpcError as err:
+                    if err.code() != grpc.StatusCode.UNAUTHENTICATED:
+                        raise KinedynError.from_rpc_error(err, "ListWorlds") from None
+                    why = err.details() or ""
+            return False, channel, _open_session(stub, self._name, self._secret, policy.attempt_timeout), why
         except BaseException:
             channel.close()
             raise
@@ -597,6 +637,14 @@ class Client:
         return False
 
 
+def _gone_how(old: Session, new: Session, kept: bool) -> str:
+    """Why the old session is gone: "restarted" (another server instance answers), "closed"
+    (the same server closed it: idle, or CloseSession), "" (kept, or the server does not say)."""
+    if kept or not old.server_instance or not new.server_instance:
+        return ""
+    return "restarted" if old.server_instance != new.server_instance else "closed"
+
+
 def _open_session(stub, name: str, secret: str | None, timeout: float) -> Session:
     try:
         r = stub.OpenSession(
@@ -606,7 +654,7 @@ def _open_session(stub, name: str, secret: str | None, timeout: float) -> Sessio
         raise KinedynError.from_rpc_error(err, "OpenSession") from None
     if not math.isfinite(r.tick_hz) or r.tick_hz <= 0:
         raise KinedynError(grpc.StatusCode.INTERNAL, f"server reported tick_hz {r.tick_hz}", "OpenSession")
-    return Session(r.token, r.session_id, r.tick_hz, r.limits)
+    return Session(r.token, r.session_id, r.tick_hz, r.limits, r.server_instance)
 
 
 def connect(

@@ -13,6 +13,10 @@ class KinedynError(Exception):
     the method that failed.
     """
 
+    # The client's Reconnected when the error follows a reconnect (SessionResetError,
+    # WorldGoneError): whether the server restarted or refused the session, and the new session.
+    reconnect = None
+
     def __init__(self, code: grpc.StatusCode, message: str, rpc: str = ""):
         self.code = code
         self.message = message
@@ -41,9 +45,10 @@ class ServerLostError(KinedynError):
 
 
 class SessionResetError(KinedynError):
-    """A call failed because the server restarted under it (code UNAVAILABLE).  The client has
-    reconnected with a new session; the call was not retried, and the old session's worlds and
-    characters are gone."""
+    """A call failed because the server restarted under it (code UNAVAILABLE), or refused its
+    session's token (code UNAUTHENTICATED: restarted, or closed the session as idle; the call was
+    not applied).  The client has reconnected with a new session; the call was not retried, and
+    the old session's worlds and characters are gone."""
 
 
 class WorldGoneError(KinedynError):

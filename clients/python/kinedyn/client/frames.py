@@ -263,12 +263,13 @@ def frame_from_message(
 class FrameStream:
     """An iterator of Frames from StreamFrames; cancel() (or leaving a `with`) ends it.
 
-    Iteration ends when the world closes (status OK) or the stream is cancelled; any other
-    end raises KinedynError (e.g. UNAVAILABLE when the server shuts down).  A stream of a client
-    that reconnects (Client.reconnect_policy) survives the server going away instead: after the
-    reconnect it resubscribes to its world if the server still has it (same id and name), and
-    raises WorldGoneError (NOT_FOUND) if not, or ServerLostError if the server did not come
-    back.  Frames resume at the new stream's tick; `resubscribes` counts the restarts.
+    Iteration ends when the world closes (status OK), the stream is cancelled or its client is
+    closed; any other end raises KinedynError (e.g. UNAVAILABLE when the server shuts down).  A
+    stream of a client that reconnects (Client.reconnect_policy) survives the server going away
+    or refusing its session (UNAUTHENTICATED: restarted, or the session closed as idle) instead:
+    after the reconnect it resubscribes to its world if the server still has it (same id and
+    name), and raises WorldGoneError (NOT_FOUND) if not, or ServerLostError if the server did not
+    come back.  Frames resume at the new stream's tick; `resubscribes` counts the restarts.
     """
 
     def __init__(self, call, decode_poses: bool = True, client=None, request=None, timeout=None,
@@ -303,6 +304,12 @@ class FrameStream:
                 error = KinedynError.from_rpc_error(err, "StreamFrames")
             if self._cancelled.is_set():
                 raise StopIteration
+            if (
+                self._client is not None
+                and self._client.closing
+                and error.code in (grpc.StatusCode.UNAUTHENTICATED, grpc.StatusCode.CANCELLED)
+            ):
+                raise StopIteration  # close() ended the session, and with it this stream
             if self._client is None or not self._client.may_reconnect(error):
                 raise error
             self._resubscribe(error)
@@ -323,9 +330,18 @@ class FrameStream:
         if now is None or (self._world_name is not None and now.name != self._world_name):
             if back.session_kept:
                 why = f"world {world_id}{named} no longer exists ({back})"
+            elif back.cause == "closed":
+                why = f"world {world_id}{named} is gone: {back}; a session's worlds close with it"
+            elif not back.cause:
+                why = (
+                    f"world {world_id}{named} is gone: {back}; a session's worlds close with it and "
+                    "do not survive a server restart"
+                )
             else:
                 why = f"world {world_id}{named} is gone: {back}; worlds do not survive a server restart"
-            raise WorldGoneError(grpc.StatusCode.NOT_FOUND, why, "StreamFrames")
+            gone = WorldGoneError(grpc.StatusCode.NOT_FOUND, why, "StreamFrames")
+            gone.reconnect = back
+            raise gone
         call, generation = client._open_frames(self._request, self._timeout)
         with self._swap:
             if self._cancelled.is_set():

@@ -12,6 +12,17 @@ fresh channel and asks the server whether it still knows the session's token:
   frame stream resubscribes only if a world with the same id and name exists on the new server
   (someone re-created it); otherwise it raises WorldGoneError.
 
+The server may also refuse the token outright (UNAUTHENTICATED) on a call or a stream: it
+restarted while the client had nothing in flight (gRPC reconnected the channel by itself), or it
+closed the session — idle for --session-idle-seconds (a client stopped in a debugger, a viewer
+that stopped reading), or CloseSession from another holder of the token.  Then the client opens
+a new session at once (with the same backoff while the server is unavailable); the old
+session's characters and worlds are gone (closed with it), so frame streams resubscribe only to
+worlds that still exist under the same id and name (another session's, or re-created), and a
+call that needs the old session fails with SessionResetError (code UNAUTHENTICATED; the server
+applied nothing of it).  Read-only calls, CreateWorld and UploadClip are sent again.  Streams
+the client's own close() ended do not reconnect.
+
 Attempts are spaced by exponential backoff with random jitter, bounded by `max_delay`, and the
 client gives up (ServerLostError) after `max_elapsed` seconds or `max_attempts` attempts.
 Every attempt is logged on the "kinedyn.client" logger (WARNING while failing, INFO once
@@ -72,12 +83,22 @@ class Reconnected:
     session_id: int
     attempts: int
     seconds: float  # from the failure to being back
+    refused: str = ""  # the server's message refusing the old token (UNAUTHENTICATED), if it did
+    # Why the old session is gone: "restarted" (another server instance answers: nothing of the
+    # old server survives), "closed" (the same server closed it: idle for --session-idle-seconds,
+    # or CloseSession), "" (kept, or a server that does not say its instance).
+    cause: str = ""
 
     def __str__(self) -> str:
         tries = f"{self.attempts} attempt{'s' if self.attempts != 1 else ''}, {self.seconds:.2f} s"
+        old, new = self.old_session_id, self.session_id
         if self.session_kept:
-            return f"reconnected, session {self.session_id} kept ({tries})"
-        return f"the server restarted: session {self.old_session_id} is gone, now session {self.session_id} ({tries})"
+            return f"reconnected, session {new} kept ({tries})"
+        if self.cause == "closed":
+            return f"the server closed session {old} ({self.refused}); now session {new} ({tries})"
+        if self.cause == "restarted":
+            return f"the server restarted: session {old} is gone, now session {new} ({tries})"
+        return f"session {old} is gone (the server restarted or closed it: {self.refused}); now session {new} ({tries})"
 
 
 __all__ = ["Backoff", "Reconnected"]
