@@ -265,6 +265,11 @@ def run_soak(
     steady_samples = [s for s in samples if s["t_s"] >= warm] or samples
     xs = [s["t_s"] / 3600.0 for s in steady_samples]
     slope_mb_per_h = fit_slope(xs, [s["rss_mb"] for s in steady_samples])
+    # Per simulated time too: what grows per character grows with the ticks it lived (the
+    # reactions it went through), so a machine that gives the server few ticks a second stretches
+    # the warm-up over the whole run (docs/RELIABILITY.md, "Soak").
+    slope_mb_per_kilotick = fit_slope([s["tick"] / 1000.0 for s in steady_samples],
+                                      [s["rss_mb"] for s in steady_samples])  # fmt: skip
     third = max(1, len(steady_samples) // 3)
     first_p99 = sorted(s["p99_ms"] for s in steady_samples[:third])
     last_p99 = sorted(s["p99_ms"] for s in steady_samples[-third:])
@@ -283,6 +288,8 @@ def run_soak(
         "rss_mb_after_warmup": [min(rss), max(rss)],
         "rss_slope_mb_per_hour": round(slope_mb_per_h, 3),
         "rss_growth_over_run_mb": round(slope_mb_per_h * (xs[-1] - xs[0]), 3) if xs else 0.0,
+        "rss_slope_mb_per_1000_ticks": round(slope_mb_per_kilotick, 4),
+        "ticks_at_end_of_warmup": steady_samples[0]["tick"],
         "tick_p99_ms_first_third_median": median(first_p99),
         "tick_p99_ms_last_third_median": median(last_p99),
         "tick_p99_ms_range": [

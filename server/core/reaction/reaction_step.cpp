@@ -128,8 +128,10 @@ synth::SynthDecision start_protective_step(const Model& model, const ReactionDec
     return no;
   }
   ws.step_clip.name = "protective_step";
+  // Moved into the action (as the synthesizer's recovery clip, synthesizer.cpp): no buffer of
+  // the longest step ever taken stays in the workspace.
   std::shared_ptr<const synth::Action> step =
-      synth::make_action(ws.step_clip, "generated", "", model);
+      synth::make_action(std::move(ws.step_clip), "generated", "", model);
   return request_reactive(model, c, std::move(step), ws.last_step.landing_time, false, o);
 }
 

@@ -454,7 +454,12 @@ SynthDecision request_recovery(const Model& model, SynthesizerState& s, Synthesi
   ws.last_connective = generate_connective_action(model, in, co, ws.connective, ws.connective_clip);
   if (!ws.last_connective.ok) return reject(ws.last_connective.reason, ws.last_connective.message);
   ws.connective_clip.name = "recovery";
-  std::shared_ptr<const Action> recovery = make_action(ws.connective_clip, "generated", "", model);
+  // Moved, not copied: the action owns the clip while it plays, and the workspace keeps no
+  // buffers sized for the longest recovery this character ever made (a per-character high-water
+  // mark that grew the soak's memory for as long as rarer, longer recoveries kept coming:
+  // docs/RELIABILITY.md, "Soak").  The next connective action rebuilds every field.
+  std::shared_ptr<const Action> recovery =
+      make_action(std::move(ws.connective_clip), "generated", "", model);
   finish_current(s, true);
   s.previous.reset();
   s.motion[1 - s.active] = recovery->clip;
