@@ -58,6 +58,10 @@ foreach(f cloth_forces cloth_integrator stretch_constraint cloth_collision norma
           edge_length_control pn_triangle cloth_surface)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 endforeach()
+# The joint angles' sines and cosines, vectorised (issue 2's FK goal), and the FK passes.
+foreach(f math/sin_cos)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/${f}.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+endforeach()
 
 # ---- tests: one GoogleTest binary per tests/cpp/test_*.cpp ------------------------------
 enable_testing()

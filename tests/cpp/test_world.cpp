@@ -240,6 +240,7 @@ TEST(World, CharacterThrownAgainstAnotherCollides) {
   f.force.duration = 0.3;
   w.submit(f);
   Tick collided_at = 0;
+  double farthest_b = b.state.root_position.x;
   for (int i = 0; i < 20; ++i) {
     w.tick(nullptr);
     if (!collided_at && find_event(b, EventKind::Collision)) {
@@ -249,9 +250,13 @@ TEST(World, CharacterThrownAgainstAnotherCollides) {
     EXPECT_LT(w.collisions().remaining_overlap(), 0.02) << "tick " << w.frame_tick();
     EXPECT_LT(a.state.root_position.x, b.state.root_position.x) << "tick " << w.frame_tick();
     ASSERT_TRUE(finite(a.state) && finite(b.state));
+    farthest_b = std::max(farthest_b, b.state.root_position.x);
   }
   EXPECT_GT(collided_at, 0u);
-  EXPECT_GT(b.state.root_position.x, 0.75);  // the other one was pushed away (from 0.7 m)
+  // The other one was pushed away (from 0.7 m; 0.76 m at ~tick 14).  Where the two end up after
+  // that is not asserted: both may fall, and the fall is decided by contact and support
+  // switches that a last-bit change in the joint angles' sines can flip.
+  EXPECT_GT(farthest_b, 0.75);
 }
 
 TEST(World, SkirtIsSimulatedAndMovesWithItsCharacter) {

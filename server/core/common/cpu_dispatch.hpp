@@ -21,8 +21,13 @@
 #if defined(__x86_64__) && defined(__has_attribute) && !defined(KINEDYN_SANITIZED)
 #if __has_attribute(target_clones)
 #define KINEDYN_AVX_CLONES [[gnu::target_clones("avx", "default"), gnu::flatten]]
+// With AVX2 too, for loops whose vectorisation needs 256-bit integer operations (bit masks).
+#define KINEDYN_AVX2_CLONES [[gnu::target_clones("avx2", "avx", "default"), gnu::flatten]]
 #endif
 #endif
 #ifndef KINEDYN_AVX_CLONES
 #define KINEDYN_AVX_CLONES
+#endif
+#ifndef KINEDYN_AVX2_CLONES
+#define KINEDYN_AVX2_CLONES
 #endif

@@ -3,6 +3,8 @@
 #include <atomic>
 #include <cmath>
 
+#include "core/math/sin_cos.hpp"
+
 namespace kinedyn {
 
 BodyState BodyState::standing(const Model& model) {
@@ -51,7 +53,9 @@ Mat3 joint_rotation(const Model& model, int segment, const Eigen::VectorXd& q) {
   Mat3 r(1.0);
   for (int k = 0; k < s.dof_count; ++k) {
     const int d = s.first_dof + k;
-    r = rotate_about_axis(r, model.dofs[d].axis, std::cos(q[d]), std::sin(q[d]));
+    double sn, c;
+    sin_cos_all(&q[d], 1, &sn, &c);
+    r = rotate_about_axis(r, model.dofs[d].axis, c, sn);
   }
   return r;
 }
@@ -68,8 +72,15 @@ Mat3 joint_rotation(const Model& model, int segment, const Kinematics& k) {
 
 namespace {
 
-// One segment's frame from its parent's and its joint angles (the body of the positions pass).
-inline void place_segment(const Model& model, const BodyState& state, int i, Kinematics& out) {
+// The sines and cosines of one segment's joint angles, kept in the kinematics.
+inline void turn_segment_dofs(const Segment& s, const BodyState& state, Kinematics& out) {
+  sin_cos_all(state.q.data() + s.first_dof, s.dof_count, out.dof_sin.data() + s.first_dof,
+              out.dof_cos.data() + s.first_dof);
+}
+
+// One segment's frame from its parent's and its joint angles, whose sines and cosines are
+// already in `out` (the body of the positions pass).
+inline void place_segment(const Model& model, int i, Kinematics& out) {
   const Segment& s = model.segments[i];
   const Mat3& rp = out.rotation[s.parent];
   out.origin[i] = out.origin[s.parent] + rp * s.joint_offset;
@@ -78,10 +89,7 @@ inline void place_segment(const Model& model, const BodyState& state, int i, Kin
     const int d = s.first_dof + k;
     const int a = static_cast<int>(model.dofs[d].axis);
     out.dof_axis[d] = r[a];  // the axis column of the frame it turns in
-    const double c = std::cos(state.q[d]), sn = std::sin(state.q[d]);
-    out.dof_cos[d] = c;
-    out.dof_sin[d] = sn;
-    r = rotate_about_axis(r, model.dofs[d].axis, c, sn);
+    r = rotate_about_axis(r, model.dofs[d].axis, out.dof_cos[d], out.dof_sin[d]);
   }
   out.rotation[i] = r;
   out.com[i] = out.origin[i] + r * s.body.com;
@@ -108,7 +116,9 @@ void forward_kinematics(const Model& model, const BodyState& state, Kinematics& 
   out.rotation[0] = to_mat3(state.root_orientation);
   out.origin[0] = state.root_position;
   out.com[0] = out.origin[0] + out.rotation[0] * model.segments[0].body.com;
-  for (int i = 1; i < model.segment_count(); ++i) place_segment(model, state, i, out);
+  // All angles in one vectorised pass (the same values as segment by segment).
+  sin_cos_all(state.q.data(), model.dof_count(), out.dof_sin.data(), out.dof_cos.data());
+  for (int i = 1; i < model.segment_count(); ++i) place_segment(model, i, out);
   sum_body_com(model, out);
 }
 
@@ -119,7 +129,10 @@ void refresh_forward_kinematics(const Model& model, const BodyState& state,
   // Topological order: a parent is settled before its children, so one pass spreads the marks.
   for (int i = 1; i < model.segment_count(); ++i) {
     moved[i] = moved[i] || moved[model.segments[i].parent];
-    if (moved[i]) place_segment(model, state, i, out);
+    if (moved[i]) {
+      turn_segment_dofs(model.segments[i], state, out);
+      place_segment(model, i, out);
+    }
   }
   sum_body_com(model, out);
 }
@@ -161,7 +174,8 @@ void forward_kinematics_of_chains(const Model& model, const BodyState& state,
   out.linear_velocity[0] = state.root_linear_velocity;
   for (int i = 1; i < model.segment_count(); ++i)
     if (chains[i]) {
-      place_segment(model, state, i, out);
+      turn_segment_dofs(model.segments[i], state, out);
+      place_segment(model, i, out);
       move_segment(model, state, i, out);
     }
 }
