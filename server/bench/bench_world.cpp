@@ -82,6 +82,24 @@ int fallen_threads() {
   return n >= 1 ? n : kThreads;
 }
 
+// Mean wall time (ms) of each stage of the measured ticks (World::last_phases).
+struct PhaseTotals {
+  double characters = 0.0, collisions = 0.0, garments = 0.0, rest = 0.0;
+  int ticks = 0;
+  void add(const TickPhases& p) {
+    characters += p.characters, collisions += p.collisions, garments += p.garments;
+    rest += p.commands + p.listener;
+    ++ticks;
+  }
+  void report(benchmark::State& st) const {
+    const double k = ticks > 0 ? 1e3 / ticks : 0.0;
+    st.counters["characters_ms"] = characters * k;
+    st.counters["collisions_ms"] = collisions * k;
+    st.counters["garments_ms"] = garments * k;
+    st.counters["other_ms"] = rest * k;
+  }
+};
+
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
@@ -99,13 +117,16 @@ void BM_WorldTick(benchmark::State& st) {
   // Warm-up: buffers at their working sizes (and, resting, the idle characters at rest).
   for (int i = 0, warm = rest ? 60 : 3; i < warm; ++i) w->tick(nullptr);
   std::vector<double> ms;
+  PhaseTotals phases;
   for (auto _ : st) {
     const auto t0 = std::chrono::steady_clock::now();
     w->tick(nullptr);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     st.SetIterationTime(s);
     ms.push_back(1e3 * s);
+    phases.add(w->last_phases());
   }
+  phases.report(st);
   st.counters["characters"] = n;
   st.counters["skirts"] = w->garment_count();
   st.counters["threads"] = kThreads;
@@ -162,15 +183,24 @@ void BM_WorldTickFallen(benchmark::State& st) {
   }
   for (int i = 0; i < 45; ++i) w->tick(nullptr);
   std::vector<double> ms;
+  PhaseTotals phases;
   int down = 0;
+  long hits = 0;
+  for (const auto& c : w->characters()) hits -= c->sim.velocity_bound_hits;
   for (auto _ : st) {
     const auto t0 = std::chrono::steady_clock::now();
     measured_tick(*w);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     st.SetIterationTime(s);
     ms.push_back(1e3 * s);
+    phases.add(w->last_phases());
     down += fallen_count(*w);
   }
+  for (const auto& c : w->characters()) hits += c->sim.velocity_bound_hits;
+  phases.report(st);
+  // Velocity bounds applied per fallen figure and tick (SimulationSettings): a figure whose
+  // joints run at max_joint_rate also runs the most free-flight substeps.
+  st.counters["bound_hits"] = down > 0 ? static_cast<double>(hits) / down : 0.0;
   st.counters["characters"] = n;
   st.counters["skirts"] = w->garment_count();
   st.counters["threads"] = pool.size();

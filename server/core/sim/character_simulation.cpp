@@ -222,6 +222,7 @@ void rotate_figure(const Vec3& pivot, const Vec3& r, CharacterSimulation& sim) {
 void simulate_step(const Model& model, const Clip& clip, const SimulationSettings& settings,
                    CharacterSimulation& sim, SimulationWorkspace& ws) {
   const double dt = settings.dt, t = sim.motion_time;
+  ws.final_mass_matrix = false;
   // One Kinematics for the whole step (kinematics_cache.hpp): the anchors, tracking, inverse
   // dynamics, the ZMP and the mass matrix all see the same state, whose positions and
   // velocities are computed once (and not at all when the last step's support hold left them).
@@ -309,6 +310,9 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     // Knocked over: the pelvis tilted past fall_tilt while nothing held the figure.
     const Vec3 up = to_mat3(sim.body.root_orientation) * Vec3(0.0, 1.0, 0.0);
     if (up.y < std::cos(settings.fall_tilt)) sim.fell = true;
+    // The last substep's projection left H of this configuration (only velocities changed
+    // after it).
+    ws.final_mass_matrix = true;
   } else {
     // On its feet (again): a figure that has landed or stood up is balanced until it tips.
     if (sim.regime != SupportRegime::Tipping) sim.regime = SupportRegime::Balanced;

@@ -102,6 +102,9 @@ struct SimulationWorkspace {
   ImpulseLimits impulse_limits;
   ImpactSupport impact_support;  // whether and how an impulse tips a standing figure
   BodyState before_impulse;
+  // The last simulate_step ended in free flight: dynamic.dyn.H is the floating-base H of the
+  // state it ended in (the momentum projection's), for the collision stage to reuse.
+  bool final_mass_matrix = false;
 };
 
 /// Advances the character by settings.dt along `clip` (its desired motion) from

@@ -68,9 +68,10 @@ Vec3 support_point_of(const Model& model, const Kinematics& kin, int segment) {
 
 }  // namespace
 
-bool prepare_inverse_inertia(const Model& model, const BodyState& state, const BodyLoads* loads,
-                             const SupportingSegments& support, InverseInertia& ws,
-                             double joint_impedance) {
+namespace {
+
+void check_inputs(const Model& model, const SupportingSegments& support, const InverseInertia& ws,
+                  double joint_impedance) {
   if (!(joint_impedance >= 0.0) || !std::isfinite(joint_impedance))
     throw Error("inverse inertia: joint_impedance " + std::to_string(joint_impedance) +
                 " must be finite and >= 0");
@@ -80,8 +81,14 @@ bool prepare_inverse_inertia(const Model& model, const BodyState& state, const B
                 std::to_string(ws.coordinate_count - kRootDofs) + " DOFs; model '" + model.name +
                 "' has " + std::to_string(model.dof_count()));
   check_support(model, support);
-  ws.ready = false;
-  const Eigen::MatrixXd& H = mass_matrix(model, state, loads, Base::Floating, ws.dynamics);
+}
+
+// The factorization of ws.dynamics.H (H of the state) and the support constraint, with `kin`
+// the state's forward kinematics.
+bool factorize_and_constrain(const Model& model, const Kinematics& kin,
+                             const SupportingSegments& support, InverseInertia& ws,
+                             double joint_impedance) {
+  const Eigen::MatrixXd& H = ws.dynamics.H;
   bool positive = false;
   if (joint_impedance > 0.0) {
     ws.impeded = H;
@@ -100,8 +107,8 @@ bool prepare_inverse_inertia(const Model& model, const BodyState& state, const B
   if (r == 0) return true;
   for (int i = 0; i < support.count; ++i) {
     const int s = support.segment[i];
-    ws.support_point[i] = support_point_of(model, ws.dynamics.kin, s);
-    segment_jacobian(model, ws.dynamics.kin, s, ws.support_point[i], ws.G.middleRows(6 * i, 6));
+    ws.support_point[i] = support_point_of(model, kin, s);
+    segment_jacobian(model, kin, s, ws.support_point[i], ws.G.middleRows(6 * i, 6));
   }
   auto Yr = ws.Y.leftCols(r);
   Yr = ws.G.topRows(r).transpose();
@@ -129,6 +136,31 @@ bool prepare_inverse_inertia(const Model& model, const BodyState& state, const B
     ++ws.constraint_rank;
   }
   return true;
+}
+
+}  // namespace
+
+bool prepare_inverse_inertia(const Model& model, const BodyState& state, const BodyLoads* loads,
+                             const SupportingSegments& support, InverseInertia& ws,
+                             double joint_impedance) {
+  check_inputs(model, support, ws, joint_impedance);
+  ws.ready = false;
+  mass_matrix(model, state, loads, Base::Floating, ws.dynamics);
+  return factorize_and_constrain(model, ws.dynamics.kin, support, ws, joint_impedance);
+}
+
+bool prepare_inverse_inertia_given_mass_matrix(const Model& model, const Kinematics& kin,
+                                               const SupportingSegments& support,
+                                               InverseInertia& ws, double joint_impedance) {
+  check_inputs(model, support, ws, joint_impedance);
+  ws.ready = false;
+  if (ws.dynamics.H.rows() != ws.coordinate_count || ws.dynamics.H.cols() != ws.coordinate_count)
+    throw Error("inverse inertia: the given mass matrix is " +
+                std::to_string(ws.dynamics.H.rows()) + "x" + std::to_string(ws.dynamics.H.cols()) +
+                ", expected " + std::to_string(ws.coordinate_count) + " square");
+  if (static_cast<int>(kin.origin.size()) != model.segment_count())
+    throw Error("inverse inertia: kinematics do not fit model '" + model.name + "'");
+  return factorize_and_constrain(model, kin, support, ws, joint_impedance);
 }
 
 void apply_inverse_inertia(InverseInertia& ws, const Eigen::Ref<const Eigen::MatrixXd>& F,

@@ -100,6 +100,14 @@ bool prepare_inverse_inertia(const Model& model, const BodyState& state, const B
                              const SupportingSegments& support, InverseInertia& ws,
                              double joint_impedance = 0.0);
 
+/// prepare_inverse_inertia for a state whose H the caller has already put in ws.dynamics.H (the
+/// simulator's, turned into the world: mass_matrix_rotation.hpp; with the same loads), `kin`
+/// its forward kinematics (for the support points).  ws.dynamics' other contents are not those
+/// of the state: apply_inverse_inertia and support_impulses may follow, not tip_from_impulse.
+bool prepare_inverse_inertia_given_mass_matrix(const Model& model, const Kinematics& kin,
+                                               const SupportingSegments& support,
+                                               InverseInertia& ws, double joint_impedance = 0.0);
+
 /// out = M⁻¹ F, F with (6 + n) rows and at most 6 columns (a generalized impulse, or Jᵀ).
 void apply_inverse_inertia(InverseInertia& ws, const Eigen::Ref<const Eigen::MatrixXd>& F,
                            Eigen::Ref<Eigen::MatrixXd> out);

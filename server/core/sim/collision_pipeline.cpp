@@ -226,8 +226,11 @@ void CollisionPipeline::build_figure_rows(std::span<const CollisionFigure> figur
   const Model& m = *f.model;
   const int nv = kRootDofs + m.dof_count();
   generalized_velocity(*f.state, velocities_[i]);
+  const double brace = bracing(figures, i);
   const bool ok =
-      prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv, bracing(figures, i));
+      f.inertia_has_mass_matrix && &inv == f.inertia && f.support.count == 0
+          ? prepare_inverse_inertia_given_mass_matrix(m, *f.kinematics, f.support, inv, brace)
+          : prepare_inverse_inertia(m, *f.state, f.loads, f.support, inv, brace);
   for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
     const int k = contact_index_[u];
     const Contact& c = contacts_[k];
@@ -238,7 +241,9 @@ void CollisionPipeline::build_figure_rows(std::span<const CollisionFigure> figur
     Jt.resize(nv, 3);
     K.resize(nv, 3);
     inv.jacobian.resize(3, nv);
-    point_jacobian(m, inv.dynamics.kin, side_a ? c.segment_a : c.segment_b, c.point, inv.jacobian);
+    // The figure's own kinematics: those prepare_inverse_inertia computed are the same (FK of
+    // the same state), and a given mass matrix comes without any.
+    point_jacobian(m, *f.kinematics, side_a ? c.segment_a : c.segment_b, c.point, inv.jacobian);
     Jt = inv.jacobian.transpose();
     if (ok) {
       apply_inverse_inertia(inv, Jt, K);

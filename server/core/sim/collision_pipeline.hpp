@@ -50,6 +50,10 @@ struct CollisionFigure {
   // overwriting what it held; when every figure in contact has one, their preparations run
   // concurrently on step()'s runner.
   InverseInertia* inertia = nullptr;
+  // inertia->dynamics.H already holds the floating-base H of *state with *loads (the
+  // simulator's of the state it ended its step in, mass_matrix_rotation.hpp): the stage does not
+  // compute it again.  Only for a figure without support (a free body).
+  bool inertia_has_mass_matrix = false;
 };
 
 class CollisionPipeline {

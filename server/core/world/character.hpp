@@ -116,6 +116,9 @@ struct Character {
   // Hand loads as last given to sim.loads (so they are rebuilt only when they change).
   std::array<double, kHandCount> applied_hand_load{0.0, 0.0};
   bool fall_reported = false;
+  // ws.inverse_inertia.dynamics.H holds H of `state` (the last step ended in free flight): the
+  // collision stage uses it (CollisionFigure::inertia_has_mass_matrix).
+  bool collision_mass_matrix = false;
   std::uint64_t rejected_inputs = 0;  // impulses the simulator refused (never for checked ones)
   // The motion synthesizer (3.4; null: none, requests are rejected, the simulator tracks
   // `clip`) and its target motion's clock (a copy of sim.motion_time after each step: the

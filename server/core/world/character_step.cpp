@@ -4,6 +4,7 @@
 #include <array>
 
 #include "core/common/error.hpp"
+#include "core/dynamics/mass_matrix_rotation.hpp"
 
 namespace kinedyn::world {
 
@@ -141,6 +142,7 @@ bool clip_finished(const Character& c) {
 
 void step_character(const StepContext& ctx, Character& c) {
   // A character at rest is a fixed point of this step: stepping it would change nothing.
+  c.collision_mass_matrix = false;
   if (ctx.rest_idle_characters && rests_through_step(c)) return;
   update_hand_loads(c);
   apply_impulses(c);
@@ -182,6 +184,14 @@ void step_character(const StepContext& ctx, Character& c) {
   }
   if (!c.sim.fell) c.fall_reported = false;  // up again: a later loss of support is a new fall
   place(c);
+  // A free body's H for the collision stage (its inverse inertia against the floor and other
+  // figures) is the simulator's of the state it ended in, turned into the world: computed once
+  // per tick, not twice.  The workspace is free until the next step's impulses.
+  if (c.ws.final_mass_matrix) {
+    rotate_mass_matrix(c.ws.dynamic.dyn.H, to_mat3(c.placement.rotation),
+                       c.ws.inverse_inertia.dynamics.H);
+    c.collision_mass_matrix = true;
+  }
   if (ctx.rest_idle_characters) judge_step_for_rest(c);
 }
 

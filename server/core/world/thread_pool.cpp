@@ -62,9 +62,11 @@ void ThreadPool::run(int count, RangeFn fn, void* ctx) {
     fn_ = fn;
     ctx_ = ctx;
     count_ = count;
-    // Several chunks per thread balance uneven characters; not so small that the atomic counter
-    // dominates.
-    chunk_ = std::max(1, count / (size() * 4));
+    // Many chunks per thread balance uneven items (a fallen character costs ten standing ones,
+    // docs/loadtest.md): a thread that finishes early takes over chunks of about 1/32 of its
+    // share, not a quarter of it.  A chunk of 1,000 characters' step is still ~15 characters
+    // (~0.5 ms), so the atomic counter costs nothing measurable.
+    chunk_ = std::max(1, count / (size() * 32));
     next_.store(0, std::memory_order_relaxed);
     done_.store(0, std::memory_order_relaxed);
     ++generation_;

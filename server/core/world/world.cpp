@@ -190,6 +190,7 @@ void World::collide() {
     // Its own workspace (the simulator's, free until the next step's impulses): the figures'
     // impulse responses are prepared in parallel.
     f.inertia = &c.ws.inverse_inertia;
+    f.inertia_has_mass_matrix = c.collision_mass_matrix;
     int segs[SupportingSegments::kMax];
     const int ns = supporting_segments(*c.model, c.sim, segs, SupportingSegments::kMax);
     for (int i = 0; i < ns; ++i) f.support.add(segs[i]);
@@ -276,12 +277,21 @@ void World::step_garments() {
 }
 
 void World::tick(FrameListener* listener) {
-  const auto start = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto since = [](Clock::time_point& t) {
+    const Clock::time_point now = Clock::now();
+    const double s = std::chrono::duration<double>(now - t).count();
+    t = now;
+    return s;
+  };
+  Clock::time_point t = start;
   ++tick_;
   world_events_.clear();
   for (auto& c : characters_) c->events.clear();
 
   apply_commands();
+  phases_.commands = since(t);
 
   const StepContext ctx{settings_.dt(), tick_, &simulation_, settings_.rest_idle_characters};
   auto step = [&](int i) { step_character(ctx, *characters_[i]); };
@@ -289,11 +299,15 @@ void World::tick(FrameListener* listener) {
     pool_->parallel_for(static_cast<int>(characters_.size()), step);
   else
     for (int i = 0; i < static_cast<int>(characters_.size()); ++i) step(i);
+  phases_.characters = since(t);
   collide();
+  phases_.collisions = since(t);
   step_garments();
+  phases_.garments = since(t);
 
   if (listener) listener->on_frame(*this);
-  stats_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  phases_.listener = since(t);
+  stats_.record(std::chrono::duration<double>(t - start).count());
 }
 
 }  // namespace kinedyn::world

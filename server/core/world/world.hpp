@@ -35,6 +35,16 @@ namespace kinedyn::world {
 
 class World;
 
+/// Wall time (s) of each stage of one tick (the numbered steps above), on the tick thread: where
+/// a tick's time goes, and how well the thread pool keeps its threads busy in the parallel ones.
+struct TickPhases {
+  double commands = 0.0;    // 1
+  double characters = 0.0;  // 2
+  double collisions = 0.0;  // 3
+  double garments = 0.0;    // 4
+  double listener = 0.0;    // 5
+};
+
 /// Receives every frame on the ticking thread, after the characters have been stepped.
 class FrameListener {
  public:
@@ -82,6 +92,8 @@ class World {
   std::uint64_t commands_applied() const {
     return commands_applied_.load(std::memory_order_relaxed);
   }
+  /// The stages of the last tick (tick thread, between ticks).
+  const TickPhases& last_phases() const { return phases_; }
   TickStats& stats() { return stats_; }
   const TickStats& stats() const { return stats_; }
 
@@ -119,6 +131,7 @@ class World {
   std::vector<const Model*> reserved_models_;  // models the collision stage is sized for
   std::atomic<std::uint64_t> commands_applied_{0};
   TickStats stats_;
+  TickPhases phases_;
 };
 
 }  // namespace kinedyn::world
