@@ -277,6 +277,9 @@ py::dict diagnostics(const Character& c) {
   py::dict d;
   d["regime"] = regime_name(c.sim.regime);
   d["fell"] = c.sim.fell;
+  // The Tipping regime's rotation about the support edge (rad, rad/s about its first axis).
+  d["tip_angle"] = c.sim.tip_angle;
+  d["tip_rate"] = glm::dot(c.sim.tip_velocity, c.sim.tip_axis);
   d["supported"] = g.supported;
   d["balanced"] = g.balanced_output;
   d["zmp"] = to_np(p.point_to_world(Vec3(g.zmp.x, 0.0, g.zmp.y)));
@@ -452,7 +455,8 @@ void bind_world(py::module_& m) {
       .def(
           "diagnostics", [](const PyWorld& w, CharacterId id) { return diagnostics(w.alive(id)); },
           py::arg("character_id"),
-          "The last step's control: regime, fell, zmp, mmp, support_polygon (world), stress, "
+          "The last step's control: regime, fell, tip_angle, tip_rate, zmp, mmp, support_polygon "
+          "(world), stress, "
           "torque, tau_max/min (per DOF), max_stress_ratio, which controls acted, clip, "
           "motion_time")
       .def(

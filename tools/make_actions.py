@@ -145,36 +145,52 @@ def write(name, description, keys, constraints, t_init=0.3, t_term=0.3):
 
 
 def step(name, d, description):
-    """The left foot steps by d (m, +forward), then the right foot joins it."""
+    """The left foot steps by d (m, +forward), then the right foot joins it.
+
+    Balance (2.5 moves the ZMP only so far): the kinematic ZMP stays within 5 cm of the stance
+    sole (the touchdown frames; tools/check_action_balance.py; the 1.8 s steps before session 7
+    left it by 23-39 cm).  The pelvis shifts the weight onto a foot in double support,
+    slowly enough that its sideways deceleration does not carry the ZMP past the sole's outer
+    edge, and rests over that sole before the other foot lifts; the pelvis travels forward or
+    back in double support only."""
     s = 1.0 if d > 0 else -1.0
     arm = {"r_shoulder_x": -12 * s, "l_shoulder_x": 8 * s, "r_elbow_x": -12, "l_elbow_x": -12}
     arm2 = {"r_shoulder_x": 6 * s, "l_shoulder_x": -10 * s, "r_elbow_x": -12, "l_elbow_x": -12}
+    over = 0.11  # m: the pelvis that puts the centre of mass over the stance sole's middle
+    mid = 0.05 if d < 0 else 0.03  # m ahead of the stance ankle (the sole: -0.05 … 0.21)
+    y = -0.09  # low enough for the legs to reach both feet a step apart
+    shift, hold, swing, transfer, settle = 27, 6, 18, 30, 27  # frames
+    t1 = shift
+    t2 = t1 + hold
+    t3 = t2 + swing
+    t4 = t3 + transfer
+    t5 = t4 + hold
+    t6 = t5 + swing
+    T = t6 + settle
+    ahead = (HIP_X, ANKLE_H, d)
     keys = [
         key(0.0),
-        key(0.3, root=(-0.065, -0.025, 0.07 * d)),
-        key(0.6, root=(-0.07, -0.035, 0.27 * d), left=(HIP_X, 0.15, 0.45 * d, 0), joints=arm),
-        key(0.9, root=(-0.02, -0.04, 0.5 * d), left=(HIP_X, ANKLE_H, d)),
-        key(F(32), root=(0.06, -0.04, 0.66 * d), left=(HIP_X, ANKLE_H, d)),
+        key(F(t1), root=(-over, y, mid)),
+        key(F(t2), root=(-over, y, mid)),
+        key(F(t2 + swing // 2), root=(-over, y, mid), left=(HIP_X, 0.14, 0.5 * d, 0), joints=arm),
+        key(F(t3), root=(-over, y, mid), left=ahead),
+        key(F(t4), root=(over, y, d + mid), left=ahead),
+        key(F(t5), root=(over, y, d + mid), left=ahead),
         key(
-            F(38),
-            root=(0.065, -0.03, 0.86 * d),
-            left=(HIP_X, ANKLE_H, d),
-            right=(R_SIDE * HIP_X, 0.14, 0.55 * d, 0),
+            F(t5 + swing // 2),
+            root=(over, y, d + mid),
+            left=ahead,
+            right=(R_SIDE * HIP_X, 0.14, 0.5 * d, 0),
             joints=arm2,
         ),
-        key(
-            F(44),
-            root=(0.005, -0.015, 0.97 * d),
-            left=(HIP_X, ANKLE_H, d),
-            right=(R_SIDE * HIP_X, ANKLE_H, d),
-        ),
-        key(1.8, root=(0.0, 0.0, d), left=(HIP_X, ANKLE_H, d), right=(R_SIDE * HIP_X, ANKLE_H, d)),
+        key(F(t6), root=(over, y, d + mid), left=ahead, right=(R_SIDE * HIP_X, ANKLE_H, d)),
+        key(F(T), root=(0.0, 0.0, d), left=ahead, right=(R_SIDE * HIP_X, ANKLE_H, d)),
     ]
-    T = 1.8
+    T = F(T)
     constraints = {
         "root": [[0.0, T, "spatial"]],
-        "right_foot": [[0.0, F(32), "supporting"], [F(32), F(44), "spatial"], [F(44), T, "supporting"]],
-        "left_foot": [[0.0, 0.3, "supporting"], [0.3, 0.9, "spatial"], [0.9, T, "supporting"]],
+        "right_foot": [[0.0, F(t5), "supporting"], [F(t5), F(t6), "spatial"], [F(t6), T, "supporting"]],
+        "left_foot": [[0.0, F(t2), "supporting"], [F(t2), F(t3), "spatial"], [F(t3), T, "supporting"]],
         "right_hand": [[0.0, T, "angular"]],
         "left_hand": [[0.0, T, "angular"]],
     }
@@ -229,6 +245,12 @@ def punch():
 
 
 def kick():
+    """A left front kick on the right foot.  As for the steps (step()): the pelvis shifts the
+    weight onto the right sole in double support and rests over it before the left foot lifts,
+    the knee rises, the shank extends (to 0.55 m high, 0.45 m ahead) and comes back, and the
+    weight goes back in double support.  The kinematic ZMP leaves the stance sole by 14 cm at
+    the end of the extension (80 cm for the kick before session 7); the dynamic control holds
+    the rest (tools/check_action_balance.py)."""
     guard = {
         "r_shoulder_x": -25,
         "r_elbow_x": -95,
@@ -239,22 +261,34 @@ def kick():
     }
     lean = dict(guard)
     lean.update({"waist_x": -6, "chest_x": -4})
+    over, y, z = 0.11, -0.05, 0.04  # the pelvis over the right sole's middle
+    shift, hold, lift, extend, back, down, settle = 27, 6, 12, 9, 9, 12, 27  # frames
+    t1 = shift
+    t2 = t1 + hold
+    t3 = t2 + lift
+    t4 = t3 + extend
+    t5 = t4 + back
+    t6 = t5 + down
+    t7 = t6 + hold
+    T = t7 + settle
+    stance = (-over, y, z)
+    knee_up = (HIP_X - 0.02, 0.40, 0.18, 45)
     keys = [
         key(0.0),
-        key(0.35, root=(-0.06, -0.03, 0.0), joints=guard),
-        key(0.65, root=(-0.07, -0.04, -0.02), left=(HIP_X - 0.02, 0.45, 0.22, 45), joints=guard),
-        key(
-            0.9, root=(-0.07, -0.04, -0.04), rot=(-8, 0, 0), left=(HIP_X - 0.02, 0.72, 0.66, 25), joints=lean
-        ),
-        key(1.1, root=(-0.07, -0.04, -0.02), left=(HIP_X - 0.02, 0.45, 0.22, 45), joints=guard),
-        key(1.4, root=(-0.05, -0.03, 0.0), joints=guard),
-        key(1.8),
+        key(F(t1), root=stance, joints=guard),
+        key(F(t2), root=stance, joints=guard),
+        key(F(t3), root=stance, left=knee_up, joints=guard),
+        key(F(t4), root=stance, rot=(-6, 0, 0), left=(HIP_X - 0.02, 0.55, 0.45, 20), joints=lean),
+        key(F(t5), root=stance, left=knee_up, joints=guard),
+        key(F(t6), root=stance, joints=guard),
+        key(F(t7), root=stance, joints=guard),
+        key(F(T)),
     ]
-    T = 1.8
+    T = F(T)
     constraints = {
         "root": [[0.0, T, "spatial"]],
         "right_foot": [[0.0, T, "supporting"]],
-        "left_foot": [[0.0, 0.35, "supporting"], [0.35, 1.4, "spatial"], [1.4, T, "supporting"]],
+        "left_foot": [[0.0, F(t2), "supporting"], [F(t2), F(t6), "spatial"], [F(t6), T, "supporting"]],
         "right_hand": [[0.0, T, "angular"]],
         "left_hand": [[0.0, T, "angular"]],
     }

@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "core/common/error.hpp"
 #include "core/dynamics/balance.hpp"
 #include "core/dynamics/support_polygon.hpp"
+#include "core/math/rotation.hpp"
 #include "test_helpers.hpp"
 
 using namespace kinedyn;
@@ -106,6 +108,52 @@ TEST(SupportPolygon, StandingOnBothFeetAndOnOne) {
   s.root_position.y += 0.5;  // jumping: no support
   forward_kinematics(m, s, ws.kin);
   EXPECT_EQ(support_polygon(m, 0.005, ws).count, 0);
+}
+
+// A figure rocked back on its heels touches the ground only along the heels' edge; the
+// footprint it comes back down on is still the whole of both soles (support_polygon.hpp).
+TEST(SoleFootprint, ATiltedFigureKeepsTheFootprintOfItsSoles) {
+  const Model& m = test::humanoid();
+  DynamicsWorkspace ws(m);
+  BodyState s = BodyState::standing(m);
+  // Rotate the standing figure 0.1 rad backward about its heels' edge (z = −0.05 under the
+  // ankles), as the Tipping regime does.
+  const Vec3 pivot(0.0, 0.0, -0.05);
+  const Quat q = quat_from_rotation_vector(Vec3(-0.1, 0.0, 0.0));
+  s.root_position = pivot + to_mat3(q) * (s.root_position - pivot);
+  s.root_orientation = q * s.root_orientation;
+  forward_kinematics(m, s, ws.kin);
+  const SupportPolygon touching = support_polygon(m, 0.005, ws);
+  ASSERT_EQ(touching.count, 2);  // the heels' edge
+  for (const P& v : touching.vertices) EXPECT_NEAR(v.y, -0.05, 1e-3);
+
+  std::vector<unsigned char> feet(m.segments.size(), 0);
+  for (const char* f : {"r_foot", "r_toes", "l_foot", "l_toes"}) feet[m.find_segment(f)] = 1;
+  SoleFootprint fp(m);
+  sole_footprint(m, ws.kin, feet, fp);
+  ASSERT_GE(fp.count, 4);
+  double min_z = 1e9, max_z = -1e9, min_x = 1e9, max_x = -1e9;
+  for (const P& v : fp.polygon()) {
+    min_z = std::min(min_z, v.y), max_z = std::max(max_z, v.y);
+    min_x = std::min(min_x, v.x), max_x = std::max(max_x, v.x);
+  }
+  // Heel to toe tip (0.258 m flat) foreshortened by cos 0.1, both feet across.
+  EXPECT_NEAR(min_z, -0.05, 1e-3);
+  EXPECT_NEAR(max_z - min_z, 0.258 * std::cos(0.1), 2e-3);
+  EXPECT_NEAR(min_x, -0.135, 1e-6);
+  EXPECT_NEAR(max_x, 0.135, 1e-6);
+  // A ZMP 3 cm in front of the heels is off the touching edge but over the footprint: the
+  // soles come back down (the simulator's Tipping branch), the balance control has nothing to do.
+  EXPECT_FALSE(closest_point_in_polygon(touching.vertices, P(0.0, -0.02)).inside);
+  EXPECT_TRUE(closest_point_in_polygon(fp.polygon(), P(0.0, -0.02)).inside);
+
+  // Only the right foot marked: its sole alone.
+  std::fill(feet.begin(), feet.end(), 0);
+  feet[m.find_segment("r_foot")] = 1;
+  sole_footprint(m, ws.kin, feet, fp);
+  for (const P& v : fp.polygon()) EXPECT_LT(v.x, -0.04);
+  EXPECT_THROW(sole_footprint(m, ws.kin, std::span<const unsigned char>(feet.data(), 2), fp),
+               Error);
 }
 
 TEST(Balance, StandingIsBalanced) {

@@ -130,7 +130,7 @@ TEST(SynthBlend, SameConstraintsIsContinuousAndTheSupportingFootStays) {
       request_action(model(), r.state, r.ws, req("step_forward", Transition::Blend), r.m);
   ASSERT_TRUE(d.accepted) << d.message;
   EXPECT_NEAR(d.starts_in, 2.0 - 0.3, 1e-9);  // when still's terminal phase begins
-  r.tick(60 + 60);
+  r.tick(60 + 132);                           // still, then the 4.4 s step
   ASSERT_EQ(r.transition_ticks.size(), 1u);
   const int t0 = r.transition_ticks[0];
   EXPECT_EQ(t0, 51);  // 1.7 s
@@ -139,7 +139,7 @@ TEST(SynthBlend, SameConstraintsIsContinuousAndTheSupportingFootStays) {
   // at the overlap start: the jump is |θ2 − θ1|·dα/dt ≈ 0), with 10% margin.
   const double own = own_velocity_jump("step_forward");
   EXPECT_LE(r.max_velocity_jump(t0 - 3, t0 + 12), 1.1 * own + 1e-6);
-  // The right foot supports through the blend (0.3 s) and until 1.067 s into the step: fixed.
+  // The right foot supports through the blend (0.3 s) and until 2.9 s into the step: fixed.
   for (int k = t0 - 5; k < t0 + 30; ++k)
     EXPECT_LT(glm::length(r.right_foot[k] - r.right_foot[t0 - 5]), 1e-6) << k;
   EXPECT_EQ(r.count(SynthEventKind::Started), 2);
@@ -155,7 +155,7 @@ TEST(SynthBlend, HeldFootIsKeptAndThenBlendedIntoTheNewTrajectory) {
   ASSERT_TRUE(
       request_action(model(), r.state, r.ws, req("still", Transition::Blend), r.m).accepted);
   ASSERT_TRUE(request_action(model(), r.state, r.ws, req("kick", Transition::Blend), r.m).accepted);
-  r.tick(54 + 60 + 54 + 5);
+  r.tick(132 + 60 + 108 + 5);  // the step (4.4 s), still, the kick (3.6 s)
   EXPECT_EQ(r.count(SynthEventKind::Rejected), 0);
   ASSERT_EQ(r.transition_ticks.size(), 2u);
   // Feet never jump between ticks; supporting feet never move.
@@ -176,7 +176,7 @@ TEST(SynthBlend, HeldFootIsKeptAndThenBlendedIntoTheNewTrajectory) {
 
 TEST(SynthBlend, RejectedWhenConstraintsDiffer) {
   SynthRun r("step_forward");
-  r.tick(15);  // 0.5 s: the left foot is in the air (spatial), still has it supporting
+  r.tick(42);  // 1.4 s: the left foot is in the air (spatial), still has it supporting
   SynthDecision d = request_action(model(), r.state, r.ws,
                                    req("still", Transition::Blend, Timing::Immediate), r.m);
   EXPECT_FALSE(d.accepted);
@@ -194,7 +194,7 @@ TEST(SynthBlend, RejectedWhenConstraintsDiffer) {
 
 TEST(SynthConnect, AcceptedWithACommonSupportingFootWhichStays) {
   SynthRun r("step_forward");
-  r.tick(15);  // left foot in the air, the right foot supporting
+  r.tick(42);  // 1.4 s: left foot in the air, the right foot supporting
   const Vec3 base = r.right_foot.back();
   const SynthDecision d = request_action(model(), r.state, r.ws,
                                          req("still", Transition::Connect, Timing::Immediate), r.m);
@@ -203,7 +203,7 @@ TEST(SynthConnect, AcceptedWithACommonSupportingFootWhichStays) {
   EXPECT_EQ(c.base_limb, 0);    // the right leg
   EXPECT_EQ(c.flying_limb, 1);  // the left leg moves from the air to still's place
   r.tick(static_cast<int>(std::round(c.duration / kDt)) + 5);
-  for (size_t k = 15; k < r.q.size(); ++k)
+  for (size_t k = 42; k < r.q.size(); ++k)
     EXPECT_LT(glm::length(r.right_foot[k] - base), 1e-5) << k;
   // Still is placed by the base foot: the left foot lands beside the right one.
   const Vec3 lf = r.left_foot.back();
@@ -243,7 +243,7 @@ TEST_P(SynthChain, StillStepStillKick) {
     const SynthDecision d = request_action(model(), r.state, r.ws, req(name, GetParam()), r.m);
     ASSERT_TRUE(d.accepted) << name << ": " << d.message;
   }
-  r.tick(60 + 54 + 60 + 54 + 30);
+  r.tick(60 + 132 + 60 + 108 + 30);
   EXPECT_EQ(r.count(SynthEventKind::Rejected), 0);
   EXPECT_EQ(r.count(SynthEventKind::Started), 4);
   EXPECT_EQ(r.count(SynthEventKind::Finished), 4);

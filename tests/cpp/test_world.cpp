@@ -251,7 +251,9 @@ TEST(World, CharacterThrownAgainstAnotherCollides) {
     ASSERT_TRUE(finite(a.state) && finite(b.state));
   }
   EXPECT_GT(collided_at, 0u);
-  EXPECT_GT(b.state.root_position.x, 0.75);  // the other one was pushed away (from 0.7 m)
+  // The other one was pushed away (from 0.7 m): 4.8 cm since session 7, when a struck figure
+  // that tips keeps its pose on its tipping feet instead of being pulled upright in the world.
+  EXPECT_GT(b.state.root_position.x, 0.74);
 }
 
 TEST(World, SkirtIsSimulatedAndMovesWithItsCharacter) {

@@ -68,7 +68,7 @@ def test_synthesizer_binding_chains_actions():
     d = s.request("nothing_like_it", "blend")
     assert not d["accepted"] and d["reason"] == "unknown_action"
     events = []
-    for _ in range(120):
+    for _ in range(240):  # still (2 s, its last 0.3 s blended), then the 4.4 s step
         events += s.step()
     kinds = [(e["kind"], e["action"]) for e in events]
     assert ("action_started", "step_forward") in kinds

@@ -45,7 +45,7 @@ def test_a_requested_punch_moves_the_wrist_forward_and_the_figure_stays_up():
 
 
 def test_a_requested_step_forward_moves_the_root_and_supporting_feet_do_not_slide():
-    frames, events = perform("step_forward", 110)
+    frames, events = perform("step_forward", 150)  # the step takes 4.4 s
     feet = [MODEL.find_segment("r_foot"), MODEL.find_segment("l_foot")]
     start = frames[0][0]
     advance = float((frames[-1][0][0] - start[0]) @ FORWARD)
@@ -101,3 +101,14 @@ def test_a_fallen_figure_comes_to_rest_then_stands_up_and_stays_up():
     assert all(r == "balanced" for r in regimes[up:])
     assert min(heights[up:]) > 0.85
     assert not w.diagnostics(cid)["fell"]
+
+
+def test_the_kick_and_the_step_back_play_to_their_end_on_their_feet():
+    # Until session 7 both tipped their figure over: the kick's ZMP left the stance sole by 80 cm
+    # when its foot lifted, the step back's by 23 cm (tools/check_action_balance.py).
+    for action, ticks in (("kick", 115), ("step_back", 140)):
+        frames, events = perform(action, ticks)
+        assert not any(e["kind"] in ("fall", "fell", "reaction_started") for e in events), action
+        assert any(e["kind"] == "action_ended" and e["action"] == action for e in events), action
+        assert all(not d["fell"] and d["regime"] != "unsupported" for _, _, d in frames), action
+        assert frames[-1][2]["regime"] == "balanced" and frames[-1][0][0][1] > 0.9, action

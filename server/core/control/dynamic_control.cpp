@@ -1,6 +1,7 @@
 #include "core/control/dynamic_control.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "core/common/error.hpp"
@@ -199,7 +200,10 @@ ControlDiagnostics::ControlDiagnostics(const Model& model) {
 }
 
 DynamicControlWorkspace::DynamicControlWorkspace(const Model& model)
-    : dyn(model), acc(BodyAcceleration::zero(model)) {
+    : dyn(model),
+      acc(BodyAcceleration::zero(model)),
+      footprint(model),
+      footprint_segments(model.segments.size(), 0) {
   const int N = kRootDofs + model.dof_count();
   a = tau = bias = before = delta = tmp = force_row = Eigen::VectorXd::Zero(N);
   torque_of_part = Eigen::MatrixXd::Zero(N, 4);
@@ -259,9 +263,30 @@ void dynamic_control(const Model& model, const BodyState& state, const BodyLoads
     diag.stressed_dofs += diag.stress[d] != 0.0;
   }
   diag.torque = ws.tau.tail(n);
+  // The polygon balance is judged against: the touching one, or the footprint of a figure
+  // tipping on the edge of its soles.
+  std::span<const glm::dvec2> polygon = b.polygon.vertices;
+  bool balanced = b.balanced;
+  ws.output_over_footprint = false;
+  if (opt.footprint_support && b.supported) {
+    std::fill(ws.footprint_segments.begin(), ws.footprint_segments.end(), 0);
+    for (int li = 0; li < kLimbCount; ++li) {
+      if (!supporting[li]) continue;
+      const int end = model.limbs[li].segments[2];
+      ws.footprint_segments[end] = 1;
+      for (int c : model.segments[end].children) ws.footprint_segments[c] = 1;
+    }
+    sole_footprint(model, ws.dyn.kin, ws.footprint_segments, ws.footprint);
+    if (ws.footprint.count > 0) {
+      polygon = ws.footprint.polygon();
+      balanced = closest_point_in_polygon(polygon, b.zmp.point).inside;
+      ws.output_over_footprint = balanced;
+    }
+  }
+  diag.balanced_tracking = diag.balanced_output = balanced || !b.supported;
   // Unsupported figures are left to the simulator's free-body motion; the supported and
   // comfortable and balanced ones keep θ̈_tracking.
-  if (!opt.enabled || !b.supported || (diag.stressed_dofs == 0 && b.balanced)) return;
+  if (!opt.enabled || !b.supported || (diag.stressed_dofs == 0 && balanced)) return;
 
   // evaluate_balance's zmp_derivatives (valid: the figure is supported) left the composite
   // inertias and momenta of this state and loads: only H's entries remain to be formed.
@@ -269,7 +294,7 @@ void dynamic_control(const Model& model, const BodyState& state, const BodyLoads
   // C + G + F per coordinate (eq. 2.8) for passive control's first phase.
   ws.tmp.noalias() = ws.dyn.H * ws.a;
   ws.bias = ws.tau - ws.tmp;  // upper-body rows: the split leaves them as τ_float − H a
-  Pass p{model, state, ws, opt, diag, b.zmp.point, b.polygon.vertices};
+  Pass p{model, state, ws, opt, diag, b.zmp.point, polygon};
   // ∂F_y/∂a_k: the vertical momentum a unit rate of k gives its subtree (composite_inertia.hpp).
   for (int k = 0; k < p.N(); ++k) ws.force_row[k] = ws.dyn.momentum_linear[k].y;
   p.fy = b.zmp.force.y;
@@ -327,6 +352,11 @@ void dynamic_control(const Model& model, const BodyState& state, const BodyLoads
   diag.zmp = ws.output_balance.zmp.point;
   diag.mmp = ws.output_balance.mmp;
   diag.balanced_output = ws.output_balance.balanced;
+  if (opt.footprint_support && ws.footprint.count > 0 && ws.output_balance.supported) {
+    // The footprint is of this state's positions, which the output's evaluation did not move.
+    ws.output_over_footprint = closest_point_in_polygon(ws.footprint.polygon(), diag.zmp).inside;
+    diag.balanced_output = ws.output_over_footprint;
+  }
 }
 
 }  // namespace kinedyn

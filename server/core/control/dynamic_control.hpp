@@ -52,6 +52,10 @@ struct DynamicControlOptions {
   // within them is left to the simulator (tipping) and the reaction generator (3.5).
   double max_upper_correction = 100.0;  // rad/s², |Δθ̈| of the arms' or the back's coordinates
   double max_pelvis_correction = 4.9;   // m/s² (0.5 g), |Δa| of the pelvis' spatial acceleration
+  // The figure is tipping on the edge of its soles (the simulator's Tipping regime): balance is
+  // judged against the supporting feet's footprint (sole_footprint), the area the soles come
+  // back down on, instead of the edge that touches now (support_polygon.hpp says why).
+  bool footprint_support = false;
 };
 
 /// Diagnostics of one step (the renderer and the server draw these, Figures 2.7–2.9).
@@ -79,6 +83,11 @@ struct DynamicControlWorkspace {
   std::vector<int> upper_dofs, leg_dofs;  // model DOF indices
   std::array<int, 4> arm_dofs{};          // r_shoulder_x, r_shoulder_z, l_shoulder_x, l_shoulder_z
   Balance output_balance;                 // the output's balance, for the simulator
+  // With footprint_support: the supporting feet's footprint and whether the output's ZMP is
+  // over it (then the ground's moment about the touching edge turns the soles back down).
+  SoleFootprint footprint;
+  std::vector<unsigned char> footprint_segments;
+  bool output_over_footprint = false;
   SupportWeights weights;
 };
 

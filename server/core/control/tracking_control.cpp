@@ -83,6 +83,24 @@ TrackingWorkspace::TrackingWorkspace(const Model& model)
   lookahead_chains.assign(model.segments.size(), 0);
 }
 
+namespace {
+
+Mat3 heading_of(const Mat3& orientation) {
+  const Vec3 forward = orientation * Vec3(0, 0, 1);
+  return axis_rotation(Axis::Y, std::atan2(forward.x, forward.z));
+}
+
+}  // namespace
+
+void lay_foot_anchor_flat(const Model& model, LimbId limb, const Vec3& pivot, LimbAnchor& a) {
+  if (!a.active || (limb != LimbId::RightLeg && limb != LimbId::LeftLeg)) return;
+  const Mat3 flat = heading_of(a.orientation);
+  const Mat3 back = flat * glm::transpose(a.orientation);
+  a.position = pivot + back * (a.position - pivot);
+  a.orientation = flat;
+  a.position.y = flat_foot_height(model, model.limb(limb).segments[2]);
+}
+
 void update_anchors(const Model& model, const Clip& clip, double t, const Kinematics& kin,
                     TrackingState& tracking) {
   for (int li = 0; li < kLimbCount; ++li) {
@@ -108,8 +126,7 @@ void update_anchors(const Model& model, const Clip& clip, double t, const Kinema
     a.position = kin.origin[end];
     a.orientation = kin.rotation[end];
     if (foot) {
-      const Vec3 forward = a.orientation * Vec3(0, 0, 1);
-      a.orientation = axis_rotation(Axis::Y, std::atan2(forward.x, forward.z));
+      a.orientation = heading_of(a.orientation);
       a.position.y = flat_foot_height(model, end);
     }
   }

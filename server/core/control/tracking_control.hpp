@@ -64,6 +64,12 @@ ClipPart limb_clip_part(LimbId limb);
 void update_anchors(const Model& model, const Clip& clip, double t, const Kinematics& kin,
                     TrackingState& tracking);
 
+/// A supporting foot's anchor that tilted with its sole (the simulator's Tipping regime) laid
+/// flat again once the sole is back down: turned about `pivot` (a ground point on the edge it
+/// tipped about) by the rotation that leaves it only its heading, at the flat foot's height.
+/// Nothing for an inactive anchor or a limb that is not a leg.
+void lay_foot_anchor_flat(const Model& model, LimbId limb, const Vec3& pivot, LimbAnchor& anchor);
+
 /// θ̈_tracking: writes every component of `out` (root linear and angular, all joints).
 void track_motion(const Model& model, const BodyState& state, const Clip& clip, double t,
                   const TrackingState& tracking, const TrackingOptions& options,

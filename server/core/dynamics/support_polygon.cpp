@@ -125,4 +125,26 @@ SupportPolygon support_polygon(const Model& model, double contact_height, Dynami
   return out;
 }
 
+SoleFootprint::SoleFootprint(const Model& model)
+    : points(model.sole.size()),
+      vertices(model.sole.size()),
+      order(model.sole.size()),
+      hull(2 * model.sole.size() + 1) {}
+
+void sole_footprint(const Model& model, const Kinematics& kin,
+                    std::span<const unsigned char> segment, SoleFootprint& out) {
+  if (out.points.size() < model.sole.size() ||
+      segment.size() < static_cast<std::size_t>(model.segment_count()))
+    throw Error("sole footprint: workspace or segment mask too small for the model");
+  int m = 0;
+  for (const SoleVertex& sv : model.sole) {
+    if (!segment[sv.segment]) continue;
+    const Vec3 p = world_point(kin, sv.segment, sv.point);
+    out.points[m++] = glm::dvec2(p.x, p.z);
+  }
+  const std::span<const glm::dvec2> pts(out.points.data(), m);
+  out.count = convex_hull(pts, out.order, out.hull);
+  for (int i = 0; i < out.count; ++i) out.vertices[i] = pts[out.hull[i]];
+}
+
 }  // namespace kinedyn

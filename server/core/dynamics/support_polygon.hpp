@@ -42,4 +42,23 @@ struct SupportPolygon {
 /// ws.kin positions (any FK pass).  contact_height must be finite.
 SupportPolygon support_polygon(const Model& model, double contact_height, DynamicsWorkspace& ws);
 
+/// Scratch and result of sole_footprint (sized once from a Model).
+struct SoleFootprint {
+  explicit SoleFootprint(const Model& model);
+  std::vector<glm::dvec2> points, vertices;  // ground projections; the hull, in hull order
+  std::vector<int> order, hull;
+  int count = 0;  // hull vertices (0: no sole vertex on the given segments)
+  std::span<const glm::dvec2> polygon() const { return {vertices.data(), std::size_t(count)}; }
+};
+
+/// The support area a figure tipping on the edge of its soles comes down on (2.3.3): the convex
+/// hull of the ground projections of every sole vertex of the segments marked in `segment`
+/// (the supporting feet and their toes), touching or not.  While a sole is tilted onto its edge
+/// the touching polygon is that edge, and a ZMP anywhere off it is "outside": judged against
+/// the edge, the balance control would hold the ZMP on the edge (a figure balanced on its
+/// heels), where judged against the footprint it lets the sole come back down.  Needs kin
+/// positions.  Allocates nothing.
+void sole_footprint(const Model& model, const Kinematics& kin,
+                    std::span<const unsigned char> segment, SoleFootprint& out);
+
 }  // namespace kinedyn

@@ -71,6 +71,14 @@ ReactionDecision check_reactions(const Model& /*model*/, const ReactionSettings&
     start(st, d, ReactionKind::ProtectiveStep);
     return d;
   }
+  // Rocking on the edge of its soles (the simulator's Tipping regime) the figure's joints are
+  // stressed by the rotation about the edge, not by a target they cannot follow: whether it
+  // comes back down or falls is the simulator's (Figure 2.3) and eqs. 3.6/3.9's to say, and a
+  // recovery action generated from the tipped posture would step from where the figure is not.
+  if (sim.regime == SupportRegime::Tipping) {
+    reset(st.recovery);
+    return d;
+  }
   d.recovery_dof = update_recovery_monitor(s, ws.diagnostics.stress, dt, st.recovery);
   if (d.recovery_dof >= 0) start(st, d, ReactionKind::Recovery);
   return d;

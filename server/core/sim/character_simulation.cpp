@@ -47,7 +47,8 @@ SimulationWorkspace::SimulationWorkspace(const Model& model)
       free_factor(model),
       free_solver(kRootDofs + model.dof_count()),
       inverse_inertia(model),
-      before_impulse(BodyState::standing(model)) {}
+      before_impulse(BodyState::standing(model)),
+      tip_state(BodyState::standing(model)) {}
 
 void apply_external_impulse(const Model& model, CharacterSimulation& sim, int segment,
                             const Vec3& point, const Vec3& impulse, SimulationWorkspace& ws) {
@@ -204,17 +205,86 @@ Eigen::Matrix<double, 6, 1> momentum(const Eigen::MatrixXd& H, const BodyState& 
   return H.topRows<6>() * v;
 }
 
-/// Rotates the whole figure and its anchors rigidly about `pivot` by rotation vector `r`.
+/// Rotates the whole figure and its anchors rigidly about `pivot` by rotation vector `r`, and
+/// the tipping soles' frame with them.  The body's velocities are relative to that frame (the
+/// tipping's own rotation is sim.tip_velocity): they turn with it.
 void rotate_figure(const Vec3& pivot, const Vec3& r, CharacterSimulation& sim) {
   const Quat q = quat_from_rotation_vector(r);
   const Mat3 R = to_mat3(q);
   sim.body.root_position = pivot + R * (sim.body.root_position - pivot);
   sim.body.root_orientation = glm::normalize(q * sim.body.root_orientation);
+  sim.body.root_linear_velocity = R * sim.body.root_linear_velocity;
+  sim.body.root_angular_velocity = R * sim.body.root_angular_velocity;
   for (auto& a : sim.tracking.anchors) {
     if (!a.active) continue;
     a.position = pivot + R * (a.position - pivot);
     a.orientation = R * a.orientation;
   }
+  sim.tip_frame_rotation = glm::normalize(q * sim.tip_frame_rotation);
+  sim.tip_frame_translation = pivot + R * (sim.tip_frame_translation - pivot);
+}
+
+void reset_tip_frame(CharacterSimulation& sim) {
+  sim.tip_frame_rotation = Quat(1.0, 0.0, 0.0, 0.0);
+  sim.tip_frame_translation = Vec3(0.0);
+}
+
+/// θ̈_tracking of a tipping figure: the desired motion followed in the frame of its tipping
+/// soles (CharacterSimulation::tip_frame_rotation), the accelerations then turned back into
+/// the simulation's frame.  The figure's state and anchors are copied into that frame (no
+/// allocation: the workspace's copies have the model's sizes).
+void track_in_tip_frame(const Model& model, const Clip& clip, double t,
+                        const SimulationSettings& settings, const CharacterSimulation& sim,
+                        SimulationWorkspace& ws) {
+  const Mat3 R = to_mat3(sim.tip_frame_rotation);
+  const Mat3 Rt = glm::transpose(R);
+  const Quat qt = glm::inverse(sim.tip_frame_rotation);
+  BodyState& s = ws.tip_state;
+  s.root_position = Rt * (sim.body.root_position - sim.tip_frame_translation);
+  s.root_orientation = glm::normalize(qt * sim.body.root_orientation);
+  s.root_linear_velocity = Rt * sim.body.root_linear_velocity;
+  s.root_angular_velocity = Rt * sim.body.root_angular_velocity;
+  s.q = sim.body.q;
+  s.qd = sim.body.qd;
+  for (int li = 0; li < kLimbCount; ++li) {
+    const LimbAnchor& a = sim.tracking.anchors[li];
+    LimbAnchor& b = ws.tip_tracking.anchors[li];
+    b.active = a.active;
+    b.position = Rt * (a.position - sim.tip_frame_translation);
+    b.orientation = Rt * a.orientation;
+  }
+  track_motion(model, s, clip, t, ws.tip_tracking, settings.tracking, ws.tracking, ws.acc);
+  ws.acc.root_linear = R * ws.acc.root_linear;
+  ws.acc.root_angular = R * ws.acc.root_angular;
+}
+
+/// The soles are back down (the tipping is over): the ground takes the rotation (an inelastic
+/// landing) and what is left of the tilt (a step's rotation at most: the tip angle has come
+/// back to zero, or the ZMP is inside a polygon of soles still within contact height of the
+/// ground) goes with it: the figure and its anchors are put back in the frame they tipped
+/// from (CharacterSimulation::tip_frame_rotation), so the feet lie flat where they stood and
+/// the tracking, which followed the motion in that frame, sees no jump.  The foot anchors are
+/// then laid exactly flat (rounding), and the polygon is the whole footprint again.
+void land(const Model& model, CharacterSimulation& sim) {
+  const Mat3 Rt = glm::transpose(to_mat3(sim.tip_frame_rotation));
+  const Vec3 t = sim.tip_frame_translation;
+  BodyState& b = sim.body;
+  b.root_position = Rt * (b.root_position - t);
+  b.root_orientation = glm::normalize(glm::inverse(sim.tip_frame_rotation) * b.root_orientation);
+  b.root_linear_velocity = Rt * b.root_linear_velocity;
+  b.root_angular_velocity = Rt * b.root_angular_velocity;
+  for (auto& a : sim.tracking.anchors) {
+    if (!a.active) continue;
+    a.position = Rt * (a.position - t);
+    a.orientation = Rt * a.orientation;
+  }
+  sim.tip_pivot = Rt * (sim.tip_pivot - t);
+  reset_tip_frame(sim);
+  for (int li = 0; li < kLimbCount; ++li)
+    lay_foot_anchor_flat(model, model.limbs[li].id, sim.tip_pivot, sim.tracking.anchors[li]);
+  sim.tip_velocity = Vec3(0.0);
+  sim.tip_angle = 0.0;
+  sim.regime = SupportRegime::Balanced;
 }
 
 }  // namespace
@@ -230,13 +300,22 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
   const bool lying = sim.fell && sim.lying;
   if (!sim.fell || lying) update_anchors(model, clip, t, kin, sim.tracking);
 
-  // Controller: tracking (2.4), then dynamic control (2.5).
-  track_motion(model, sim.body, clip, t, sim.tracking, settings.tracking, ws.tracking, kin, ws.acc);
+  // Controller: tracking (2.4), then dynamic control (2.5).  A tipping figure tracks its
+  // motion relative to its tipping soles.
+  if (sim.regime != SupportRegime::Tipping) reset_tip_frame(sim);
+  if (sim.regime == SupportRegime::Tipping && !sim.fell)
+    track_in_tip_frame(model, clip, t, settings, sim, ws);
+  else
+    track_motion(model, sim.body, clip, t, sim.tracking, settings.tracking, ws.tracking, kin,
+                 ws.acc);
   ws.tracking_acc = ws.acc;
   std::array<bool, kLimbCount> supporting{};
   for (int li = 0; li < kLimbCount; ++li) supporting[li] = sim.tracking.anchors[li].active;
   DynamicControlOptions dyn_opt = settings.dynamic;
   dyn_opt.enabled = settings.dynamic_control && !lying;  // no balance to judge while lying
+  // On the edge of its soles the figure's balance is judged against its feet's footprint:
+  // a ZMP over it turns the soles back down (see the Tipping branch below).
+  dyn_opt.footprint_support = sim.regime == SupportRegime::Tipping && !lying && !sim.fell;
   dynamic_control(model, sim.body, &sim.loads, supporting, dyn_opt, ws.dynamic, ws.acc,
                   ws.diagnostics);
   const Balance& balance = ws.dynamic.output_balance;
@@ -340,9 +419,8 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
       const Mat3 inertia = whole_body_inertia_about(ws.dynamic.dyn, sim.tip_pivot);
       sim.tip_velocity += glm::inverse(inertia) * Vec3(-m.x, 0.0, -m.z) * dt;
     } else if (sim.regime == SupportRegime::Tipping) {
-      // Back inside: the ground takes the rotation (an inelastic landing of the sole).
-      sim.tip_velocity = Vec3(0.0);
-      sim.regime = SupportRegime::Balanced;
+      // Back inside the touching polygon: the ground takes the rotation.
+      land(model, sim);
     }
     sim.velocity_bound_hits += bound_supported_root_acceleration(settings, ws.acc);
     integrate_euler(ws.acc, dt, sim.body);
@@ -359,9 +437,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
       rotate_figure(sim.tip_pivot, r, sim);
       sim.tip_angle += glm::dot(r, sim.tip_axis);
       if (sim.tip_angle <= 0.0) {
-        sim.tip_velocity = Vec3(0.0);
-        sim.tip_angle = 0.0;
-        sim.regime = SupportRegime::Balanced;
+        land(model, sim);
       } else if (sim.tip_angle > settings.fall_angle) {
         // The support is lost: the figure carries the tipping motion into free flight.
         sim.body.root_linear_velocity +=
@@ -369,6 +445,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
         sim.body.root_angular_velocity += sim.tip_velocity;
         sim.velocity_bound_hits += bound_root_velocity(settings, sim.body);  // free flight's
         sim.tip_velocity = Vec3(0.0);
+        reset_tip_frame(sim);
         for (auto& a : sim.tracking.anchors) a.active = false;
         sim.regime = SupportRegime::Unsupported;
         sim.fell = true;

@@ -70,6 +70,13 @@ struct CharacterSimulation {
   Vec3 tip_velocity{0.0};  // angular velocity of the tipping rotation, world
   double tip_angle = 0.0;  // rad, accumulated about the first tipping axis
   Vec3 tip_axis{0.0};
+  // The frame of the tipping soles: the rigid motion the tipping has given the figure and its
+  // anchors since its soles were flat, x_sim = R x_flat + t (identity unless Tipping).  The
+  // tracking follows the desired motion in this frame: the figure's muscles hold its pose
+  // relative to its feet, they cannot undo a rotation about the sole's edge by pulling the
+  // pelvis back in the world (that rotation is the ground's and gravity's, eq. of Figure 2.3).
+  Quat tip_frame_rotation{1.0, 0.0, 0.0, 0.0};
+  Vec3 tip_frame_translation{0.0};
   // The support was lost (tipped past fall_angle, or knocked over past fall_tilt): the figure
   // is a free body until whoever plays its stand-up action clears this (3.5.2).
   bool fell = false;
@@ -102,6 +109,9 @@ struct SimulationWorkspace {
   ImpulseLimits impulse_limits;
   ImpactSupport impact_support;  // whether and how an impulse tips a standing figure
   BodyState before_impulse;
+  // The figure and its anchors in the tipping soles' frame (CharacterSimulation), for tracking.
+  BodyState tip_state;
+  TrackingState tip_tracking;
 };
 
 /// Advances the character by settings.dt along `clip` (its desired motion) from
