@@ -253,10 +253,13 @@ TEST(World, CharacterThrownAgainstAnotherCollides) {
     farthest_b = std::max(farthest_b, b.state.root_position.x);
   }
   EXPECT_GT(collided_at, 0u);
-  // The other one was pushed away (from 0.7 m; 0.76 m at ~tick 14).  Where the two end up after
-  // that is not asserted: both may fall, and the fall is decided by contact and support
-  // switches that a last-bit change in the joint angles' sines can flip.
-  EXPECT_GT(farthest_b, 0.75);
+  // The other one was pushed away (from 0.7 m; 0.718 m at ~tick 10 since session 7, 0.76 m
+  // before, when the shoved figure's tracking pulled it upright in the world while it tipped:
+  // it now tips and stumbles back from the contact, unsupported, instead of falling into the
+  // other).  Where the two end up after that is not asserted: both may fall, and the fall is
+  // decided by contact and support switches that a last-bit change in the joint angles' sines
+  // can flip.
+  EXPECT_GT(farthest_b, 0.71);
 }
 
 TEST(World, SkirtIsSimulatedAndMovesWithItsCharacter) {
