@@ -54,10 +54,16 @@ target_compile_options(kinedyn_core PRIVATE ${KINEDYN_WARNINGS})
 # The cloth frame (issue 6's 50 µs skirt goal) is small-vector arithmetic that -O3 inlines
 # and vectorises further than the build type's -O2.  -fno-math-errno: std::sqrt is then the
 # bare instruction, without the errno check and call for negative inputs (same values).
+# cloth_surface.cpp also gets -fno-trapping-math: the code does not trap on floating-point
+# exceptions, so the compiler may evaluate both sides of a select (a comparison, a division
+# whose result is discarded), which is what lets its lane loops be vectorised.  It changes
+# no value (no reassociation, no contraction); on the other hot files it made branches into
+# selects that cost more instructions than they saved (tools/cloth_callgrind.sh).
 foreach(f cloth_forces cloth_integrator stretch_constraint cloth_collision normal_control
           edge_length_control pn_triangle cloth_surface)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 endforeach()
+set_property(SOURCE ${CMAKE_SOURCE_DIR}/server/core/cloth/cloth_surface.cpp APPEND PROPERTY COMPILE_OPTIONS "-fno-trapping-math")
 
 # ---- tests: one GoogleTest binary per tests/cpp/test_*.cpp ------------------------------
 enable_testing()

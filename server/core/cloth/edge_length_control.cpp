@@ -10,70 +10,70 @@ namespace kinedyn {
 
 namespace {
 
-/// The speeds c'(t) / 3 of the two halves pa -> m -> pb at the quadrature nodes (four per
-/// half), for the midpoint m with normal n: (1-t)² d0 + 2 (1-t) t d1 + t² d2, d_i the
-/// differences of consecutive control points (as in pn_triangle's bezier_length).
-void halves_speeds(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb, const Vec3& m,
-                   const Vec3& n, std::array<Vec3, 8>& out) {
-  const Vec3 c[2][4] = {{pa, pn_edge_control(pa, na, m), pn_edge_control(m, n, pa), m},
-                        {m, pn_edge_control(m, n, pb), pn_edge_control(pb, nb, m), pb}};
-  for (int half = 0; half < 2; ++half) {
-    const Vec3 d0 = c[half][1] - c[half][0], d1 = c[half][2] - c[half][1],
-               d2 = c[half][3] - c[half][2];
-    for (int q = 0; q < 4; ++q) {
-      const double t = kPnLengthNode[q], s = 1.0 - t;
-      out[4 * half + q] = d0 * (s * s) + d1 * (2.0 * s * t) + d2 * (t * t);
-    }
-  }
-}
-
-/// How those speeds change with eq. 4.5's h (d/dh of halves_speeds at m = p + h n, n unit):
-/// with p' = p + h n, pn_edge_control(pa, na, p') moves by g_a = (n - (n·na) na) / 3 (p'
-/// projected on corner a's fixed tangent plane), pn_edge_control(p', n, pa) by
-/// (2 n + (n·n) n) / 3 = n, p' itself by n, the corners not at all; so the differences of
-/// the first half's control points move by (g_a, n - g_a, 0), the second half's by
-/// (0, g_b - n, -g_b).
-void halves_speed_rates(const Vec3& na, const Vec3& nb, const Vec3& n, std::array<Vec3, 8>& out) {
-  const Vec3 ga = (n - glm::dot(n, na) * na) * (1.0 / 3.0);
-  const Vec3 gb = (n - glm::dot(n, nb) * nb) * (1.0 / 3.0);
-  const Vec3 a1 = n - ga, b1 = gb - n;
-  for (int q = 0; q < 4; ++q) {
-    const double t = kPnLengthNode[q], s = 1.0 - t;
-    out[q] = ga * (s * s) + a1 * (2.0 * s * t);
-    out[4 + q] = b1 * (2.0 * s * t) - gb * (t * t);
-  }
-}
-
-/// The length of the two halves as a function of eq. 4.5's h.  Every control point of the
-/// halves is affine in the midpoint p' = p + h n (the edge control points project along
-/// fixed corner normals), so each quadrature node's speed is a + h b (a from halves_speeds,
-/// b from halves_speed_rates), and its weighted norm w |a + h b| = sqrt(w² (a·a + 2 h a·b +
-/// h² b·b)): built once per edge, a length costs eight square roots instead of rebuilding
-/// four control points and curves.  (Where a speed nearly vanishes the expanded square
-/// loses digits, but only to ~1e-8 of the speed: far inside the control's 0.5 % tolerance.)
+/// The length of the two halves pa -> m -> pb as a function of eq. 4.5's h, m = p + h n
+/// (p the curve's midpoint, n its unit normal there).  Every control point of the halves is
+/// affine in m (the edge control points project along fixed corner normals), so the speed
+/// c'(t) / 3 at each quadrature node (four per half) is a + h b, and its weighted norm
+/// w |a + h b| = sqrt(w² (a·a + 2 h a·b + h² b·b)): built once per edge, a length costs
+/// eight square roots instead of rebuilding four control points and curves.  (Where a speed
+/// nearly vanishes the expanded square loses digits, but only to ~1e-8 of the speed: far
+/// inside the control's 0.5 % tolerance.)
+///  - a: (1-t)² d0 + 2 (1-t) t d1 + t² d2, d_i the differences of consecutive control points
+///    of the half at h = 0 (as pn_bezier_length);
+///  - b = da/dh: with p' = p + h n, pn_edge_control(pa, na, p') moves by g_a = (n - (n·na) na)
+///    / 3 (p' projected on corner a's fixed tangent plane), pn_edge_control(p', n, pa) by
+///    (2 n + (n·n) n) / 3 = n, p' itself by n, the corners not at all; so the differences of
+///    the first half's control points move by (g_a, n - g_a, 0), the second half's by
+///    (0, g_b - n, -g_b).
+/// Everything is computed component-wise over the eight nodes (structure of arrays), so the
+/// compiler evaluates four nodes per vector instruction; the arithmetic of each node, and
+/// the order of the final sum, are those of the scalar code this replaces (same doubles).
 class HalvesLength {
  public:
-  HalvesLength(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb, const Vec3& base,
+  HalvesLength(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb, const Vec3& m,
                const Vec3& n) {
-    std::array<Vec3, 8> a, b;
-    halves_speeds(pa, na, pb, nb, base, n, a);
-    halves_speed_rates(na, nb, n, b);
+    const Vec3 c[2][4] = {{pa, pn_edge_control(pa, na, m), pn_edge_control(m, n, pa), m},
+                          {m, pn_edge_control(m, n, pb), pn_edge_control(pb, nb, m), pb}};
+    double ax[8], ay[8], az[8], bx[8], by[8], bz[8];
+    for (int half = 0; half < 2; ++half) {
+      const Vec3 d0 = c[half][1] - c[half][0], d1 = c[half][2] - c[half][1],
+                 d2 = c[half][3] - c[half][2];
+      for (int q = 0; q < 4; ++q) {
+        const double ss = kPnSpeed.ss[q], st2 = kPnSpeed.st2[q], tt = kPnSpeed.tt[q];
+        ax[4 * half + q] = d0.x * ss + d1.x * st2 + d2.x * tt;
+        ay[4 * half + q] = d0.y * ss + d1.y * st2 + d2.y * tt;
+        az[4 * half + q] = d0.z * ss + d1.z * st2 + d2.z * tt;
+      }
+    }
+    const Vec3 ga = (n - glm::dot(n, na) * na) * (1.0 / 3.0);
+    const Vec3 gb = (n - glm::dot(n, nb) * nb) * (1.0 / 3.0);
+    const Vec3 a1 = n - ga, b1 = gb - n;
+    for (int q = 0; q < 4; ++q) {
+      const double ss = kPnSpeed.ss[q], st2 = kPnSpeed.st2[q], tt = kPnSpeed.tt[q];
+      bx[q] = ga.x * ss + a1.x * st2, by[q] = ga.y * ss + a1.y * st2,
+      bz[q] = ga.z * ss + a1.z * st2;
+      bx[4 + q] = b1.x * st2 - gb.x * tt, by[4 + q] = b1.y * st2 - gb.y * tt,
+             bz[4 + q] = b1.z * st2 - gb.z * tt;
+    }
     for (int q = 0; q < 8; ++q) {
       const double w2 = kPnLengthWeight[q & 3] * kPnLengthWeight[q & 3];
-      aa_[q] = w2 * glm::dot(a[q], a[q]);
-      ab_[q] = 2.0 * w2 * glm::dot(a[q], b[q]);
-      bb_[q] = w2 * glm::dot(b[q], b[q]);
+      aa_[q] = w2 * (ax[q] * ax[q] + ay[q] * ay[q] + az[q] * az[q]);
+      ab_[q] = 2.0 * w2 * (ax[q] * bx[q] + ay[q] * by[q] + az[q] * bz[q]);
+      bb_[q] = w2 * (bx[q] * bx[q] + by[q] * by[q] + bz[q] * bz[q]);
     }
   }
 
   double operator()(double h) const {
+    double root[8];
+    for (int q = 0; q < 8; ++q)
+      root[q] = std::sqrt(std::max(0.0, aa_[q] + h * (ab_[q] + h * bb_[q])));
     double len = 0.0;
-    for (int q = 0; q < 8; ++q) len += std::sqrt(std::max(0.0, aa_[q] + h * (ab_[q] + h * bb_[q])));
+    for (int q = 0; q < 8; ++q) len += root[q];
     return 3.0 * len;
   }
 
  private:
-  std::array<double, 8> aa_, ab_, bb_;
+  double aa_[8], ab_[8], bb_[8];
 };
 
 double polyline(const PnCurve& c, int segments) {

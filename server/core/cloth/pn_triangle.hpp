@@ -130,16 +130,37 @@ inline constexpr double kPnLengthNode[4] = {0.0694318442029737, 0.33000947820757
                                             0.6699905217924281, 0.9305681557970263};
 inline constexpr double kPnLengthWeight[4] = {0.1739274225687269, 0.3260725774312731,
                                               0.3260725774312731, 0.1739274225687269};
+/// The Bernstein factors of c'(t) / 3 at those nodes: (1-t)², 2 (1-t) t and t².  Constant
+/// folded at compile time to the same doubles the expressions give at run time.
+struct PnSpeedFactors {
+  double ss[4], st2[4], tt[4];
+};
+constexpr PnSpeedFactors pn_speed_factors() {
+  PnSpeedFactors f{};
+  for (int q = 0; q < 4; ++q) {
+    const double t = kPnLengthNode[q], s = 1.0 - t;
+    f.ss[q] = s * s, f.st2[q] = 2.0 * s * t, f.tt[q] = t * t;
+  }
+  return f;
+}
+inline constexpr PnSpeedFactors kPnSpeed = pn_speed_factors();
 /// Arc length by 4-point Gauss–Legendre quadrature of the speed |c'(t)| (exact enough for
 /// the smooth cubic borders: the dissertation sums chord lengths to the same end, 4.3.3).
+/// The four speeds are computed component-wise over the nodes (one vector instruction per
+/// step, with the four square roots in one), then summed in node order as before: the same
+/// doubles as the scalar loop.
 inline double pn_bezier_length(const Vec3& c0, const Vec3& c1, const Vec3& c2, const Vec3& c3) {
   // c'(t) = 3 [(1-t)² d0 + 2 (1-t) t d1 + t² d2], d_i = c_{i+1} - c_i.
   const Vec3 d0 = c1 - c0, d1 = c2 - c1, d2 = c3 - c2;
-  double len = 0.0;
+  double speed[4];
   for (int q = 0; q < 4; ++q) {
-    const double t = kPnLengthNode[q], s = 1.0 - t;
-    len += kPnLengthWeight[q] * glm::length(d0 * (s * s) + d1 * (2.0 * s * t) + d2 * (t * t));
+    const double x = d0.x * kPnSpeed.ss[q] + d1.x * kPnSpeed.st2[q] + d2.x * kPnSpeed.tt[q];
+    const double y = d0.y * kPnSpeed.ss[q] + d1.y * kPnSpeed.st2[q] + d2.y * kPnSpeed.tt[q];
+    const double z = d0.z * kPnSpeed.ss[q] + d1.z * kPnSpeed.st2[q] + d2.z * kPnSpeed.tt[q];
+    speed[q] = std::sqrt(x * x + y * y + z * z);
   }
+  double len = 0.0;
+  for (int q = 0; q < 4; ++q) len += kPnLengthWeight[q] * speed[q];
   return 3.0 * len;
 }
 inline double curve_length(const PnCurve& k) {
