@@ -12,6 +12,7 @@
 #include "core/cloth/cloth_integrator.hpp"
 #include "core/cloth/cloth_simulation.hpp"
 #include "core/cloth/skirt.hpp"
+#include "core/cloth/stretch_constraint.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 
 using namespace kinedyn;
@@ -111,6 +112,101 @@ void BM_SkirtStage_Collision(benchmark::State& state) {
   }
 }
 
+/// The inputs each stage meets in real frames: one second of the kick after the settling
+/// (30 frames x 3 substeps), recorded as advance_cloth goes.  The stage benchmarks above
+/// re-run a single state: their collision input is a state the frame has already collided
+/// (less work than after an integration substep, 65 k against 85 k Ir per frame), every
+/// iteration meets the same data (so the processor learns its branches), and the stretch
+/// constraint is in none of them.  The *_Frames variants cycle through these, so that with
+/// smoothing and the rest of step_cloth they add up to the whole frame.
+struct RecordedSubsteps {
+  struct Substep {
+    ClothState after_integration;              // what the stretch constraint meets
+    ClothState after_stretch;                  // what the collision meets
+    std::vector<BodyCapsule> capsules;         // at the substep's end
+    std::vector<Vec3> capsule_v0, capsule_v1;  // their end points' velocities over the frame
+    bool faces = false;
+  };
+  std::unique_ptr<ClothSimulation> sim = make_sim(SmoothingMode::Proposed, ClothIntegrator::Euler);
+  std::vector<Substep> substeps;
+
+  RecordedSubsteps() {
+    const auto& frames = kick().frames;
+    ClothSimulation& s = *sim;
+    const ClothModel& m = *s.model;
+    ClothWorkspace& ws = s.workspace;
+    for (int f = 0; f < 30; ++f) {
+      const ClothBodyFrame& begin = s.previous_body;
+      const ClothBodyFrame& end = frames[(60 + f) % 30];
+      // step_cloth's substeps, recorded between the stages.
+      for (size_t k = 0; k < m.attachments.size(); ++k) {
+        ws.pin_begin[k] = attachment_target(m.attachments[k], begin);
+        ws.pin_end[k] = attachment_target(m.attachments[k], end);
+      }
+      for (size_t c = 0; c < end.capsules.size(); ++c) {
+        ws.capsule_v0[c] = (end.capsules[c].p0 - begin.capsules[c].p0) / s.step.frame_dt;
+        ws.capsule_v1[c] = (end.capsules[c].p1 - begin.capsules[c].p1) / s.step.frame_dt;
+      }
+      for (int k = 0; k < s.step.substeps; ++k) {
+        const double s1 = static_cast<double>(k + 1) / s.step.substeps;
+        integrate_substep(m, s.step, static_cast<double>(k) / s.step.substeps, s1, s.state, ws);
+        Substep rec;
+        rec.after_integration = s.state;
+        constrain_elongated_edges(m, ws.stretch, s.step.stretch_iterations, s.state.x, s.state.v);
+        rec.after_stretch = s.state;
+        for (size_t c = 0; c < end.capsules.size(); ++c)
+          ws.capsules[c] = lerp_capsule(begin.capsules[c], end.capsules[c], s1);
+        rec.capsules = ws.capsules;
+        rec.capsule_v0 = ws.capsule_v0, rec.capsule_v1 = ws.capsule_v1;
+        rec.faces = k + 1 == s.step.substeps;
+        CollisionReport r;
+        collide_cloth(m, s.step, s.state, ws, r, rec.faces);
+        substeps.push_back(std::move(rec));
+      }
+      resmooth_cloth(s);
+      s.previous_body = end;
+    }
+  }
+};
+
+/// The stretch constraint (3 substeps x 2 Gauss–Seidel passes per frame) on the recorded
+/// states: one iteration is one frame's three substeps.
+void BM_SkirtStage_Stretch_Frames(benchmark::State& state) {
+  RecordedSubsteps rec;
+  ClothSimulation& s = *rec.sim;
+  size_t next = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 3; ++k, next = (next + 1) % rec.substeps.size()) {
+      const ClothState& in = rec.substeps[next].after_integration;
+      s.state.x = in.x, s.state.v = in.v;
+      constrain_elongated_edges(*s.model, s.workspace.stretch, s.step.stretch_iterations, s.state.x,
+                                s.state.v);
+    }
+    benchmark::DoNotOptimize(s.state.x.data());
+  }
+}
+
+/// The collision on the recorded states after each substep's stretch constraint (faces at
+/// the last substep), with that substep's capsules: one iteration is one frame's three.
+void BM_SkirtStage_Collision_Frames(benchmark::State& state) {
+  RecordedSubsteps rec;
+  ClothSimulation& s = *rec.sim;
+  size_t next = 0;
+  CollisionReport r;
+  for (auto _ : state) {
+    for (int k = 0; k < 3; ++k, next = (next + 1) % rec.substeps.size()) {
+      const RecordedSubsteps::Substep& in = rec.substeps[next];
+      s.state.x = in.after_stretch.x, s.state.v = in.after_stretch.v;
+      s.state.in_contact = in.after_stretch.in_contact;
+      s.state.contact_normal = in.after_stretch.contact_normal;
+      s.workspace.capsules = in.capsules;
+      s.workspace.capsule_v0 = in.capsule_v0, s.workspace.capsule_v1 = in.capsule_v1;
+      collide_cloth(*s.model, s.step, s.state, s.workspace, r, in.faces);
+    }
+    benchmark::DoNotOptimize(s.state.x.data());
+  }
+}
+
 void smoothing_stage(benchmark::State& state, SmoothingMode mode) {
   auto sim = make_sim(mode, ClothIntegrator::Euler);
   for (auto _ : state) {
@@ -138,5 +234,7 @@ BENCHMARK(BM_SkirtFrame_PnOnly_Euler);
 BENCHMARK(BM_SkirtFrame_Proposed_RK4);
 BENCHMARK(BM_SkirtStage_Integration);
 BENCHMARK(BM_SkirtStage_Collision);
+BENCHMARK(BM_SkirtStage_Stretch_Frames);
+BENCHMARK(BM_SkirtStage_Collision_Frames);
 BENCHMARK(BM_SkirtStage_Smoothing_Proposed);
 BENCHMARK(BM_SkirtStage_Smoothing_PnOnly);
