@@ -140,7 +140,8 @@ def test_an_idle_session_is_closed_as_close_session_closes_it(server):
             grpc.StatusCode.UNAUTHENTICATED, "authorization: unknown or closed session token")  # fmt: skip
         others = [Client(server, "new-1"), Client(server, "new-2")]
         assert status_of(Client, server, "new-3")[0] == grpc.StatusCode.RESOURCE_EXHAUSTED
-        assert server.log_events("session_closed") and not reaped_line(server, keeper.session_id)
+        assert wait_for(lambda: server.log_events("session_closed"))
+        assert not reaped_line(server, keeper.session_id)
 
         # Its streams, read now, give what the transport held and then say why they ended.
         held, err = drain(frames)
@@ -220,8 +221,14 @@ def test_close_session_ends_its_streams_in_every_world(server):
 
     resp = guest.call("CloseSession", session_pb2.CloseSessionRequest())
     assert (resp.streams_ended, resp.worlds_closed, resp.characters_despawned) == (3, 1, 2)
-    line = [x for x in server.log_events("session_closed") if f" session={guest.session_id} " in x]
-    assert line and " streams_ended=3" in line[0], line
+
+    # The log line is read from the server's stderr by a thread: wait for it to arrive.
+    def closed_line():
+        lines = [x for x in server.log_events("session_closed") if f" session={guest.session_id} " in x]
+        return lines[0] if lines else None
+
+    assert wait_for(lambda: closed_line() is not None, timeout=10)
+    assert " streams_ended=3" in closed_line(), closed_line()
     why = (grpc.StatusCode.UNAUTHENTICATED, closed_by_close_session(guest.session_id))
     for stream in (in_host, in_own, play.responses):
         held, err = drain(stream)
