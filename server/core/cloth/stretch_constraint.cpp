@@ -19,7 +19,9 @@ void build_stretch_limits(const ClothModel& model, double max_stretch, StretchLi
   out.max_stretch = max_stretch;
 }
 
-KINEDYN_AVX_CLONES int constrain_elongated_edges(const ClothModel& model,
+// The model is not read: `limits` were built from it (build_stretch_limits) and carry each
+// edge's ends, limit and inverse-mass shares.
+KINEDYN_AVX_CLONES int constrain_elongated_edges(const ClothModel& /*model*/,
                                                  const StretchLimits& limits, int iterations,
                                                  std::vector<Vec3>& x, std::vector<Vec3>& v) {
   // Raw pointers: the stores into x and v cannot then make the compiler reload the model's
