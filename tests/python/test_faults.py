@@ -765,6 +765,38 @@ timeline:
 """
 
 
+class FightProcess:
+    """`kinedyn fight SCRIPT --server ADDR --out OUT [ARGS]` in a process of its own, its standard
+    output read by a thread: `going` is set once the script's squat has been accepted."""
+
+    def __init__(self, script, address, out, tmp_path, *args):
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONPATH": str(REPO / "clients" / "python")}
+        self.errors = open(tmp_path / "stderr.txt", "w+")
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "kinedyn", "fight", str(script), "--server", address, "--out", str(out), *args],
+            stdout=subprocess.PIPE, stderr=self.errors, text=True, cwd=REPO, env=env,
+        )  # fmt: skip
+        self.lines, self.going = [], threading.Event()
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.append(line)
+            if "squat (BLEND)" in line:
+                self.going.set()
+
+    def kill_if_running(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+
+    def output(self):
+        """(standard error, standard output) once the process has ended."""
+        self.reader.join(5)
+        self.errors.seek(0)
+        return self.errors.read(), "".join(self.lines)
+
+
 def check_what_the_fight_wrote(out):
     records = [json.loads(x) for x in (out / "events.jsonl").read_text().splitlines()]
     lost = records[-1]
@@ -826,39 +858,20 @@ def test_kinedyn_fight_exits_3_when_its_server_restarts(data_dir, tmp_path):
     script = tmp_path / "fight.yaml"
     script.write_text(FIGHT)
     out = tmp_path / "out"
-    env = {**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONPATH": str(REPO / "clients" / "python")}
-    errors = open(tmp_path / "stderr.txt", "w+")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "kinedyn", "fight", str(script), "--server", s.address, "--out", str(out),
-         "--reconnect-seconds", "5"],
-        stdout=subprocess.PIPE, stderr=errors, text=True, cwd=REPO, env=env,
-    )  # fmt: skip
-    lines, going = [], threading.Event()
-
-    def read():
-        for line in proc.stdout:
-            lines.append(line)
-            if "squat (BLEND)" in line:
-                going.set()
-
-    reader = threading.Thread(target=read, daemon=True)
-    reader.start()
+    f = FightProcess(script, s.address, out, tmp_path, "--reconnect-seconds", "5")
     try:
-        assert going.wait(30), lines
+        assert f.going.wait(30), f.lines
         time.sleep(0.3)
         s.proc.send_signal(signal.SIGKILL)
         s.proc.wait()
         servers.append(start_on(s.port, data_dir))  # back on the same port, without the fight's world
-        proc.wait(timeout=20)
-        reader.join(5)
+        f.proc.wait(timeout=20)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        f.kill_if_running()
         for x in servers:
             x.stop()
-    errors.seek(0)
-    err, printed = errors.read(), "".join(lines)
-    assert proc.returncode == 3, (printed, err)
+    err, printed = f.output()
+    assert f.proc.returncode == 3, (printed, err)
     last = err.strip().splitlines()[-1]
     assert last.startswith("kinedyn fight: server lost at tick "), err
     assert "world 1 'interrupted' is gone: the server restarted: session 1 is gone, now session 1" in last, (

@@ -20,6 +20,7 @@ import time
 
 import grpc
 import pytest
+from test_faults import FightProcess
 from test_server import Client, Server, wait_for
 
 from conftest import REPO
@@ -246,38 +247,19 @@ def test_kinedyn_fight_stopped_past_the_idle_time_reports_its_lost_session_and_e
     script = tmp_path / "fight.yaml"
     script.write_text(FIGHT)
     out = tmp_path / "out"
-    env = {**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONPATH": str(REPO / "clients" / "python")}
-    errors = open(tmp_path / "stderr.txt", "w+")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "kinedyn", "fight", str(script), "--server", s.address, "--out", str(out),
-         "--no-gif"],
-        stdout=subprocess.PIPE, stderr=errors, text=True, cwd=REPO, env=env,
-    )  # fmt: skip
-    lines, going = [], threading.Event()
-
-    def read():
-        for line in proc.stdout:
-            lines.append(line)
-            if "squat (BLEND)" in line:
-                going.set()
-
-    reader = threading.Thread(target=read, daemon=True)
-    reader.start()
+    f = FightProcess(script, s.address, out, tmp_path, "--no-gif")
     try:
-        assert going.wait(30), lines
+        assert f.going.wait(30), f.lines
         time.sleep(0.3)
-        proc.send_signal(signal.SIGSTOP)
+        f.proc.send_signal(signal.SIGSTOP)
         assert wait_for(lambda: s.log_events("session_reaped"), timeout=IDLE + 20)
-        proc.send_signal(signal.SIGCONT)
-        proc.wait(timeout=30)
-        reader.join(5)
+        f.proc.send_signal(signal.SIGCONT)
+        f.proc.wait(timeout=30)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        f.kill_if_running()
         s.stop()
-    errors.seek(0)
-    err, printed = errors.read(), "".join(lines)
-    assert proc.returncode == 3, (printed, err)
+    err, printed = f.output()
+    assert f.proc.returncode == 3, (printed, err)
     last = err.strip().splitlines()[-1]
     assert last.startswith("kinedyn fight: session lost at tick "), err
     assert "world 1 'paused' is gone: the server closed session 1 (" in last, last
