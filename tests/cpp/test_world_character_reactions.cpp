@@ -81,6 +81,35 @@ TEST(WorldCharacterReactions, APushOnThePelvisStartsAProtectiveStep) {
   expect_started_by_reaction(f, "protective_step", "still");
 }
 
+// Session 8: the step is one the dynamic control holds (3.5.1 with the connective action of
+// 3.4.3): its weight shift onto the base foot is slow enough for the ZMP, it lands and ends on
+// both feet, and the figure stands again without falling.  7 N·s on the pelvis moves it back
+// at 0.57 m/s (eq. 3.6); measured: the step (right foot) lasts 2.57 s, lands at 2.27 s.
+// Before session 8 the same push stepped with a 0.24 s weight shift, blended with still's root
+// over the whole step, and fell as the foot lifted.
+TEST(WorldCharacterReactions, AProtectiveStepIsHeldAndEndsOnBothFeet) {
+  Fixture f;
+  f.run(110, 4, 7.0);
+  const CharacterEvent* e = f.first(EventKind::ReactionStarted);
+  ASSERT_NE(e, nullptr);
+  EXPECT_STREQ(e->detail, "protective_step");
+  EXPECT_EQ(f.first(EventKind::Fell), nullptr);
+  for (const CharacterEvent& ev : f.events)
+    if (ev.kind == EventKind::ReactionStarted) {
+      EXPECT_STREQ(ev.detail, "protective_step");
+    }
+  const CharacterEvent* done = f.first(EventKind::Recovered);
+  ASSERT_NE(done, nullptr) << "the protective step did not end";
+  EXPECT_FALSE(f.sim.fell);
+  EXPECT_EQ(f.sim.regime, SupportRegime::Balanced);
+  EXPECT_TRUE(f.sim.tracking.anchors[static_cast<int>(LimbId::RightLeg)].active);
+  EXPECT_TRUE(f.sim.tracking.anchors[static_cast<int>(LimbId::LeftLeg)].active);
+  // The right foot stepped back (eq. 3.8), the left one stayed.
+  const Vec3 right = f.sim.tracking.anchors[static_cast<int>(LimbId::RightLeg)].position;
+  const Vec3 left = f.sim.tracking.anchors[static_cast<int>(LimbId::LeftLeg)].position;
+  EXPECT_LT(right.z, left.z - 0.2);
+}
+
 TEST(WorldCharacterReactions, AHarderPushStartsTheFallBackward) {
   Fixture f;
   f.run(5, 4, 20.0);

@@ -101,3 +101,24 @@ def test_fight_counts_every_tick_of_the_punchs_contacts():
     assert 5.0 < m["collision_impulse_ns"] < 15.0
     assert m["first_contact_impulse_ns"] < 6.0
     assert math.isfinite(m["min_zmp_margin_m"])
+
+
+@pytest.mark.parametrize(
+    "mode, kick_start, kick_end, slide_cm",
+    # Measured (session 8, 330 frames, no push): the kick is reached and plays to its end on
+    # the figure's feet; foot_slide_cm 0.61 (blend) and 0.49 (connect).
+    [("blend", 180, 288, 0.61), ("connect", 211, 321, 0.49)],
+)
+def test_transition_without_the_push_continues_into_the_kick(tmp_path, mode, kick_start, kick_end, slide_cm):
+    out = tmp_path / mode
+    assert cli.main(["scenario", "transition", "--mode", mode, "--impulse", "0", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["frames"] == 330
+    assert m["reached_kick"] is True
+    assert m["rejected"] == []
+    assert m["foot_slide_cm"] == pytest.approx(slide_cm, abs=0.05)
+    assert m["foot_slide_cm"] < 1.0
+    kinds = [(e["tick"], e["kind"], e["detail"]) for e in m["events"]]
+    assert (kick_start, "action_started", "kick") in kinds
+    assert (kick_end, "action_finished", "kick") in kinds
+    assert not [k for k in kinds if k[1] in ("reaction_started", "fell")]

@@ -44,7 +44,7 @@ def transition_figure(mode: str, impulse_ns: float, impulse_frame: int) -> dict:
     return {"first": "still", "requests": requests, "impulses": impulses}
 
 
-def run_transition(mode="blend", impulse_ns=10.0, impulse_frame=80, frames=240):
+def run_transition(mode="blend", impulse_ns=10.0, impulse_frame=80, frames=330):
     from kinedyn import core
 
     if mode not in ("blend", "connect"):
@@ -168,6 +168,6 @@ def register(ssub):
     p.add_argument(
         "--impulse-frame", type=int, default=80, help="frame of the push (the step's double support)"
     )
-    p.add_argument("--frames", type=int, default=240, help="frames to run at 30 Hz")
+    p.add_argument("--frames", type=int, default=330, help="frames to run at 30 Hz (the kick ends by ~320)")
     p.add_argument("--out", required=True, help="output directory (metrics.json, strip.png)")
     p.set_defaults(func=cmd_transition)

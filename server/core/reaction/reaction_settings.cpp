@@ -24,7 +24,9 @@ void validate(const ReactionSettings& s) {
   require(s.step_speed_min < s.step_speed_max, "step_speed_min", "below step_speed_max");
   require(is_finite(s.k_foot) && s.k_foot > 0.0, "k_foot", "finite and > 0");
   require(is_finite(s.t_recovery) && s.t_recovery > 0.0, "t_recovery", "finite and > 0 s");
-  require(is_finite(s.step_duration) && s.step_duration > 0.0, "step_duration", "finite and > 0 s");
+  require(is_finite(s.step_zmp_excursion) && s.step_zmp_excursion > 0.0, "step_zmp_excursion",
+          "finite and > 0 m");
+  require(is_finite(s.step_settle) && s.step_settle >= 0.0, "step_settle", "finite and >= 0 s");
   require(is_finite(s.rest_speed) && s.rest_speed > 0.0, "rest_speed", "finite and > 0 m/s");
   require(is_finite(s.rest_rate) && s.rest_rate > 0.0, "rest_rate", "finite and > 0 rad/s");
   require(is_finite(s.rest_joint_rate) && s.rest_joint_rate > 0.0, "rest_joint_rate",

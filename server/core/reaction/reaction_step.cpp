@@ -45,18 +45,21 @@ void emit(ReactionOutput& out, ReactionEventKind kind, ReactionKind reaction, co
 /// IMMEDIATE `action` as a reaction: blended, or connected if the blend rules refuse.
 synth::SynthDecision request_reactive(const Model& model, const ReactionCharacter& c,
                                       std::shared_ptr<const synth::Action> action, double t_init,
-                                      bool clear_queue, const synth::SynthesizerOptions& o) {
+                                      bool clear_queue, const synth::SynthesizerOptions& o,
+                                      double t_fade = -1.0) {
   synth::SynthRequest r;
   r.action = std::move(action);
   r.transition = synth::Transition::Blend;
   r.timing = synth::Timing::Immediate;
   r.t_init = t_init;
+  r.t_fade = t_fade;
   r.reactive = true;
   r.clear_queue = clear_queue;
   synth::SynthDecision d = request_action(model, *c.synth, *c.synth_ws, r, c.sim->motion_time, o);
   if (d.accepted) return d;
   r.transition = synth::Transition::Connect;
   r.t_init = -1.0;
+  r.t_fade = -1.0;
   r.clear_queue = false;
   const synth::SynthDecision connect =
       request_action(model, *c.synth, *c.synth_ws, r, c.sim->motion_time, o);
@@ -87,8 +90,8 @@ void lower_to_reach(const Model& model, const Quat& root_orientation, const Reac
 }
 
 /// 3.5.1: the step action from the current posture to the terminal posture of eqs. 3.7–3.8.
-synth::SynthDecision start_protective_step(const Model& model, const ReactionDecision& d,
-                                           const ReactionCharacter& c,
+synth::SynthDecision start_protective_step(const Model& model, const ReactionSettings& settings,
+                                           const ReactionDecision& d, const ReactionCharacter& c,
                                            const synth::SynthesizerOptions& o) {
   ReactionWorkspace& ws = *c.ws;
   const Clip& target = synth::target_motion(*c.synth);
@@ -111,16 +114,28 @@ synth::SynthDecision start_protective_step(const Model& model, const ReactionDec
     return no;
   }
   synth::ConnectiveInput& in = ws.input;
+  const double cut = std::min(c.sim->motion_time, target.t_total);
   in.from = c.sim->body;
-  in.from_constraints = synth::constraints_at(target, std::min(c.sim->motion_time, target.t_total));
+  // The step starts from the figure's posture (3.5.1: "based on the current ... posture") with
+  // the current action's velocities (3.4.3, eq. 3.5: the terminal velocity of the current
+  // action), not the pushed body's: the velocity a push has just given the pelvis (0.8 m/s at
+  // 10 N·s) is what the step answers (eq. 3.7), and a root trajectory that set off with it ran
+  // the target behind the heels.
+  sample_clip(target, cut, ws.sample);
+  in.from.root_linear_velocity = ws.sample.root_linear_velocity;
+  in.from.root_angular_velocity = ws.sample.root_angular_velocity;
+  in.from.qd = ws.sample.qd;
+  in.from_constraints = synth::constraints_at(target, cut);
   in.to = ws.terminal;
   in.to_constraints = {Constraint::Spatial, Constraint::Supporting, Constraint::Supporting,
                        Constraint::Angular, Constraint::Angular};
   in.next = nullptr;
   in.base_limb = static_cast<int>(base);
   in.flying_limb = static_cast<int>(flying);
-  ws.last_step =
-      synth::generate_connective_action(model, in, o.connective, ws.connective, ws.step_clip);
+  synth::ConnectiveOptions co = o.connective;
+  co.zmp_excursion = settings.step_zmp_excursion;
+  co.settle = settings.step_settle;
+  ws.last_step = synth::generate_connective_action(model, in, co, ws.connective, ws.step_clip);
   if (!ws.last_step.ok) {
     synth::SynthDecision no;
     no.reason = ws.last_step.reason;
@@ -132,7 +147,12 @@ synth::SynthDecision start_protective_step(const Model& model, const ReactionDec
   // the longest step ever taken stays in the workspace.
   std::shared_ptr<const synth::Action> step =
       synth::make_action(std::move(ws.step_clip), "generated", "", model);
-  return request_reactive(model, c, std::move(step), ws.last_step.landing_time, false, o);
+  // BLEND with Tinit up to the landing (3.5.1); the cut action fades out over its own terminal
+  // phase (eq. 3.3, SynthRequest::t_fade), so that the step's weight shift, not a mixture with
+  // the cut action's root, carries the figure when the flying foot lifts.
+  const double t_fade =
+      target.t_term > 0 ? std::min(target.t_term, ws.last_step.landing_time) : -1.0;
+  return request_reactive(model, c, std::move(step), ws.last_step.landing_time, false, o, t_fade);
 }
 
 /// The running reaction's action is over: it is not the current one any more, or it finished.
@@ -267,7 +287,7 @@ void reaction_step(const Model& model, const ReactionSettings& settings,
   } else if (d.kind == ReactionKind::ProtectiveStep) {
     detail = foot_name(d.flying);
     choice = static_cast<int>(d.flying);
-    sd = start_protective_step(model, d, c, o);
+    sd = start_protective_step(model, settings, d, c, o);
   } else if (d.kind == ReactionKind::Fall) {
     detail = fall_direction_name(d.fall);
     choice = static_cast<int>(d.fall);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/dynamics/generalized_coordinates.hpp"
 #include "core/kinematics/limb_ik.hpp"
 #include "core/synth/hermite.hpp"
 
@@ -170,6 +171,10 @@ ConnectiveResult generate_connective_action(const Model& model, const Connective
       {glm::length(in.from.root_linear_velocity), next ? next->root_linear : 0.0, o.c_spatial});
   const double w_root = std::max(
       {glm::length(in.from.root_angular_velocity), next ? next->root_angular : 0.0, o.c_angular});
+  // The ZMP bound on the root's horizontal acceleration (ConnectiveOptions::zmp_excursion).
+  const double root_height = std::min(in.from.root_position.y, in.to.root_position.y);
+  const double a_root =
+      o.zmp_excursion > 0 && root_height > 0 ? -kGravity.y * o.zmp_excursion / root_height : 0.0;
 
   // Joints that the legs' IK does not drive are interpolated.
   auto ik_driven = [&](int d) {
@@ -209,15 +214,19 @@ ConnectiveResult generate_connective_action(const Model& model, const Connective
     const double dh = std::min(std::sqrt(std::max(0.0, D * D - dy * dy)), reach);
     dir = reach > 1e-9 ? dir / reach : Vec3(0.0);
     foot_c = Vec3(root_b.x + dir.x * dh, foot_y, root_b.z + dir.z * dh);
-    T_ab = hermite_duration(root_b - root_a, in.from.root_linear_velocity, Vec3(0.0), v_root);
+    T_ab =
+        std::max(hermite_duration(root_b - root_a, in.from.root_linear_velocity, Vec3(0.0), v_root),
+                 r.shift_duration = hermite_duration_for_acceleration(
+                     root_b - root_a, in.from.root_linear_velocity, Vec3(0.0), a_root));
     const double v_foot = std::max({glm::length(ws.kin_from.linear_velocity[fseg]),
                                     next ? next->limb[flying] : 0.0, o.c_spatial});
     T_bc = hermite_duration(foot_c - foot_a, Vec3(0.0), Vec3(0.0), v_foot);
-    T_cd =
-        std::max(hermite_duration(root_d - root_b, Vec3(0.0), in.to.root_linear_velocity, v_root),
-                 hermite_duration(foot_d - foot_c, Vec3(0.0), Vec3(0.0), v_foot));
-    r.root_duration =
-        T_ab + hermite_duration(root_d - root_b, Vec3(0.0), in.to.root_linear_velocity, v_root);
+    // (c→d) is not bounded by the ZMP: the root goes over to the landing foot while the figure
+    // stands on one (a longer single support tips it further off the base sole).
+    const double T_root_cd =
+        hermite_duration(root_d - root_b, Vec3(0.0), in.to.root_linear_velocity, v_root);
+    T_cd = std::max(T_root_cd, hermite_duration(foot_d - foot_c, Vec3(0.0), Vec3(0.0), v_foot));
+    r.root_duration = T_ab + T_root_cd;
     r.foot_duration = T_bc + hermite_duration(foot_d - foot_c, Vec3(0.0), Vec3(0.0), v_foot);
   } else {
     T_ab = hermite_duration(root_d - root_a, in.from.root_linear_velocity,
@@ -240,9 +249,17 @@ ConnectiveResult generate_connective_action(const Model& model, const Connective
   } else {
     T_ab = T;
   }
-  r.duration = T;
   r.key_times = {0.0, T_ab, T_ab + T_bc, T};
   r.landing_time = T;
+  // The terminal posture held after the landing (ConnectiveOptions::settle): t clamps to T
+  // below, so the extra frames repeat it.
+  const int flying_part = flying >= 0 ? static_cast<int>(foot_part(flying)) : 0;
+  const bool settles =
+      o.settle > 0 && flying >= 0 && in.to_constraints[flying_part] == Constraint::Supporting;
+  const int frames_total =
+      frames + (settles ? static_cast<int>(std::ceil(o.settle / o.frame_time - 1e-9)) : 0);
+  const double T_total = frames_total * o.frame_time;
+  r.duration = T_total;
 
   // Frames.
   out.name = "connective";
@@ -251,8 +268,8 @@ ConnectiveResult generate_connective_action(const Model& model, const Connective
   out.dof_names.resize(n);
   for (int d = 0; d < n; ++d) out.dof_names[d] = model.dofs[d].name;
   out.frame_time = o.frame_time;
-  out.frame_count = frames + 1;
-  out.t_total = T;
+  out.frame_count = frames_total + 1;
+  out.t_total = T_total;
   out.t_init = flying >= 0 ? r.landing_time : T / 3;
   out.t_term = 0.0;
   out.loop = false;
@@ -335,25 +352,26 @@ ConnectiveResult generate_connective_action(const Model& model, const Connective
 
   // Constraints.
   const int root_p = static_cast<int>(ClipPart::Root);
-  set_interval(out, ClipPart::Root, 0.0, T, in.from_constraints[root_p]);
+  set_interval(out, ClipPart::Root, 0.0, T_total, in.from_constraints[root_p]);
   for (int leg = 0; leg < 2; ++leg) {
     const ClipPart part = foot_part(leg);
     if (leg == base || (leg != flying && base >= 0 && supporting_both(leg))) {
-      set_interval(out, part, 0.0, T, Constraint::Supporting);
+      set_interval(out, part, 0.0, T_total, Constraint::Supporting);
     } else if (leg == flying) {
       const bool starts_supporting =
           in.from_constraints[static_cast<int>(part)] == Constraint::Supporting;
       if (starts_supporting && r.key_times[1] > 0)
         set_interval(out, part, 0.0, r.key_times[1], Constraint::Supporting);
       set_interval(out, part, starts_supporting ? r.key_times[1] : 0.0, T, Constraint::Spatial);
+      if (settles) set_interval(out, part, T, T_total, Constraint::Supporting);  // landed
     } else {
       const Constraint c = in.from_constraints[static_cast<int>(part)];
-      set_interval(out, part, 0.0, T, c == Constraint::Supporting ? Constraint::Spatial : c);
+      set_interval(out, part, 0.0, T_total, c == Constraint::Supporting ? Constraint::Spatial : c);
     }
   }
   for (int hand = 2; hand < 4; ++hand) {
     const Constraint c = in.from_constraints[static_cast<int>(limb_part(hand))];
-    set_interval(out, limb_part(hand), 0.0, T,
+    set_interval(out, limb_part(hand), 0.0, T_total,
                  c == Constraint::Supporting ? Constraint::Spatial : c);
   }
   if (o.build) build_clip(out);

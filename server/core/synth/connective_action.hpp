@@ -50,6 +50,20 @@ struct ConnectiveOptions {
   double polygon_margin = 0.02;      // m: the root's point (b) lies this far inside the base sole
   double move_threshold = 0.01;      // m: a foot that moves less than this does not fly
   double min_duration = 2.0 / 30.0;  // s
+  // m, 0: no bound.  The root's moves with a flying foot (a→b, the weight shift onto the base
+  // foot, and c→d) last at least as long as keeps their peak horizontal acceleration a under
+  // g·zmp_excursion / h (h: the root's height): the linear inverted pendulum puts the ZMP a·h/g
+  // from the centre of mass, and dynamic control (2.5) holds it only inside the soles.  Eq. 3.5
+  // bounds velocities only; a root shifted over the base foot at the current action's speed
+  // (0.8 m/s after a push) asked 9 m/s² sideways, the ZMP left the sole and the figure fell as
+  // soon as the flying foot lifted.  The protective step sets it (ReactionSettings).
+  double zmp_excursion = 0.0;
+  // s, 0: none.  With a flying foot that the terminal posture has supporting, the terminal
+  // posture is held this long after the landing, both feet supporting: an action that ends with
+  // its flying foot in the air (the landing frame is its last) cannot be blended into one that
+  // starts on both feet (3.4.2), and its foot would never take weight.  The synthesizer's
+  // connections need none (the next action follows the landing); the protective step sets it.
+  double settle = 0.0;
   double frame_time = 1.0 / 30.0;
   // true: `out` is built (build_clip: splines, extrema), ready to sample or wrap in an Action.
   // false: only its frames, constraints and durations (what the synthesizer copies into the
@@ -62,13 +76,14 @@ struct ConnectiveResult {
   RejectReason reason = RejectReason::None;
   const char* message = "";              // static text: why not, when !ok
   int base_limb = -1, flying_limb = -1;  // LimbId, -1: none
-  double duration = 0.0;                 // s, whole frames (Ttotal of the action)
+  double duration = 0.0;                 // s, whole frames (Ttotal of the action, settle included)
   std::array<double, 4> key_times{};  // (a), (b), (c), (d); (b) = (c) = (a) without a flying foot
   double landing_time = 0.0;          // s: the flying foot is on the ground again ((d))
   // eq. 3.5's parts: the shortest durations that keep each kind of velocity under its bound.
   double joint_duration = 0.0;  // the largest over the interpolated joints
   int limiting_dof = -1;        // the DOF that gave joint_duration
   double root_duration = 0.0;   // root phases (a→b) + (c→d), and its rotation
+  double shift_duration = 0.0;  // (a→b) as zmp_excursion bounds it alone (0: no bound)
   double foot_duration = 0.0;   // flying foot phases (b→c) + (c→d)
 };
 

@@ -84,4 +84,31 @@ inline double hermite_duration(const Vec3& delta, const Vec3& v0, const Vec3& v1
   return hi;
 }
 
+/// The largest horizontal (x, z) acceleration |x''(t)| of a 3D Hermite over [0, T]:
+/// x'' = Δ(6 − 12s)/T² + v0(6s − 4)/T + v1(6s − 2)/T is linear in s, so its norm peaks at an end.
+inline double hermite_peak_horizontal_acceleration(const Vec3& delta, const Vec3& v0,
+                                                   const Vec3& v1, double T) {
+  if (!(T > 0)) return 0.0;
+  const Vec3 a0 = delta * (6.0 / (T * T)) - v0 * (4.0 / T) - v1 * (2.0 / T);
+  const Vec3 a1 = -delta * (6.0 / (T * T)) + v0 * (2.0 / T) + v1 * (4.0 / T);
+  return std::max(std::hypot(a0.x, a0.z), std::hypot(a1.x, a1.z));
+}
+
+/// The shortest T whose horizontal acceleration peak is at most amax (the peak falls with T:
+/// doubling, then bisection).  0 when nothing moves or amax is not > 0 (no bound).
+inline double hermite_duration_for_acceleration(const Vec3& delta, const Vec3& v0, const Vec3& v1,
+                                                double amax) {
+  if (!(amax > 0) ||
+      (glm::length(delta) == 0.0 && glm::length(v0) == 0.0 && glm::length(v1) == 0.0))
+    return 0.0;
+  double lo = 0.0, hi = 0.05;
+  for (int i = 0; i < 60 && hermite_peak_horizontal_acceleration(delta, v0, v1, hi) > amax; ++i)
+    hi *= 2;
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (hermite_peak_horizontal_acceleration(delta, v0, v1, mid) > amax ? lo : hi) = mid;
+  }
+  return hi;
+}
+
 }  // namespace kinedyn::synth

@@ -119,6 +119,7 @@ SynthDecision check_request_basics(const Model& model, const SynthesizerState& s
   if (!action_fits(*r.action, model, &why))
     return reject(RejectReason::SkeletonMismatch,
                   why + ": the action was made for another skeleton");
+  if (!is_finite(r.t_fade)) return reject(RejectReason::InvalidRequest, "t_fade must be finite");
   if (r.t_init >= 0 && (!is_finite(r.t_init) || r.t_init > r.action->clip.t_total + kEps))
     return reject(RejectReason::InvalidRequest, "t_init " + std::to_string(r.t_init) +
                                                     " s is beyond the action's " +
@@ -179,8 +180,8 @@ SynthDecision perform(const Model& model, SynthesizerState& s, SynthesizerWorksp
     bp.start = m;
     bp.t_init = r.t_init >= 0 ? r.t_init : b.clip.t_init;
     if (immediate || over) {
-      bp.fade_end = m + bp.t_init;
-      bp.fade = bp.t_init;
+      bp.fade = r.t_fade >= 0 ? r.t_fade : bp.t_init;
+      bp.fade_end = m + bp.fade;
     } else {
       bp.fade_end = a.t_total;
       bp.fade = std::min(a.t_term, a.t_total);

@@ -38,6 +38,11 @@ struct SynthRequest {
   Timing timing = Timing::AfterCurrent;
   double t_init =
       -1.0;  // s: the blend's initial phase; < 0: the action's own Tinit (3.5.1 sets it)
+  // s: an IMMEDIATE blend fades the cut action out over this (eq. 3.3 with its terminal phase
+  // starting at the cut); < 0: over the new action's initial phase (α = t2 / Tinit2).  The
+  // protective step (3.5.1) gives the cut action's Tterm: its Tinit reaches to the landing, and
+  // a cut action weighted that long kept the root off the base foot when the flying foot lifted.
+  double t_fade = -1.0;
   bool reactive = false;     // from the reaction generator: accepted while falling
   bool clear_queue = false;  // drop the requests waiting for the current action (Superseded)
 };
