@@ -260,6 +260,29 @@ def frame_from_message(
     )
 
 
+def check_world_back(worlds, world_id: int, world_name: str | None, back, rpc: str) -> None:
+    """After a reconnect (`back`, a Reconnected): returns if the server has world `world_id`
+    under the same name, else raises WorldGoneError (NOT_FOUND) saying why it is gone."""
+    now = next((w for w in worlds if w.world_id == world_id), None)
+    if now is not None and (world_name is None or now.name == world_name):
+        return
+    named = f" '{world_name}'" if world_name else ""
+    if back.session_kept:
+        why = f"world {world_id}{named} no longer exists ({back})"
+    elif back.cause == "closed":
+        why = f"world {world_id}{named} is gone: {back}; a session's worlds close with it"
+    elif not back.cause:
+        why = (
+            f"world {world_id}{named} is gone: {back}; a session's worlds close with it and "
+            "do not survive a server restart"
+        )
+    else:
+        why = f"world {world_id}{named} is gone: {back}; worlds do not survive a server restart"
+    gone = WorldGoneError(grpc.StatusCode.NOT_FOUND, why, rpc)
+    gone.reconnect = back
+    raise gone
+
+
 class FrameStream:
     """An iterator of Frames from StreamFrames; cancel() (or leaving a `with`) ends it.
 
@@ -325,23 +348,8 @@ class FrameStream:
             raise StopIteration from None
         if self._cancelled.is_set():
             raise StopIteration
-        now = next((w for w in worlds if w.world_id == world_id), None)
+        check_world_back(worlds, world_id, self._world_name, back, "StreamFrames")
         named = f" '{self._world_name}'" if self._world_name else ""
-        if now is None or (self._world_name is not None and now.name != self._world_name):
-            if back.session_kept:
-                why = f"world {world_id}{named} no longer exists ({back})"
-            elif back.cause == "closed":
-                why = f"world {world_id}{named} is gone: {back}; a session's worlds close with it"
-            elif not back.cause:
-                why = (
-                    f"world {world_id}{named} is gone: {back}; a session's worlds close with it and "
-                    "do not survive a server restart"
-                )
-            else:
-                why = f"world {world_id}{named} is gone: {back}; worlds do not survive a server restart"
-            gone = WorldGoneError(grpc.StatusCode.NOT_FOUND, why, "StreamFrames")
-            gone.reconnect = back
-            raise gone
         call, generation = client._open_frames(self._request, self._timeout)
         with self._swap:
             if self._cancelled.is_set():
