@@ -166,7 +166,7 @@ void bind_motion(py::module_& m) {
             return a;
           })
       .def_property_readonly("joint_angles",
-                             [](const Clip& c) { return Eigen::MatrixXd(c.joint_angles); })
+                             [](const Clip& c) { return c.joint_angles.to_matrix(); })
       .def_property_readonly("dof_count", &Clip::dof_count)
       .def_property_readonly(
           "constraints",

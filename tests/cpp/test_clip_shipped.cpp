@@ -45,7 +45,7 @@ TEST_P(ShippedClip, LoadsAndMatchesAFreshImport) {
   EXPECT_EQ(fresh.t_total, shipped.t_total);
   EXPECT_EQ(fresh.t_init, shipped.t_init);
   EXPECT_EQ(fresh.loop, shipped.loop);
-  EXPECT_LT((fresh.joint_angles - shipped.joint_angles).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((fresh.joint_angles.view() - shipped.joint_angles.view()).cwiseAbs().maxCoeff(), 1e-12);
   for (int f = 0; f < fresh.frame_count; ++f) {
     EXPECT_LT(glm::length(fresh.root_position[f] - shipped.root_position[f]), 1e-12);
     EXPECT_LT(std::abs(glm::dot(fresh.root_orientation[f], shipped.root_orientation[f])) - 1.0,

@@ -38,6 +38,36 @@ double peak_rate(const Clip& c, int dof) {
   return peak;
 }
 
+// Eq. 3.5 has no upper bound; a character's buffers do (kMaxConnectiveDuration): a connective
+// action that would last longer is refused with the reason and the duration it needed, never cut
+// short (which would break the velocity bounds) or written past the buffers.
+TEST(ConnectiveDuration, LongerThanTheBoundIsRefusedWithTheDurationItNeeded) {
+  Fixture f;
+  const int elbow = model().find_dof("r_elbow_x");
+  // 6.3 rad at C = 1.5 rad/s: T = 1.5 · 6.3 / 1.5 = 6.3 s > 4 s.
+  f.in.to.q[elbow] = -6.3;
+  const ConnectiveResult r = f.run();
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason, RejectReason::Unreachable);
+  EXPECT_NEAR(r.duration, 6.3, 1e-9);
+  EXPECT_NE(std::string(r.message).find("max_duration"), std::string::npos) << r.message;
+  // At the bound: accepted, 4 s = 120 frames (+ the first), what the buffers hold.
+  f.in.to.q[elbow] = -4.0;
+  const ConnectiveResult at = f.run();
+  ASSERT_TRUE(at.ok) << at.message;
+  EXPECT_NEAR(at.duration, 4.0, 1e-9);
+  EXPECT_EQ(f.out.frame_count, connective_frame_bound());
+  EXPECT_EQ(connective_frame_bound(), 121);
+  // The bound is an option, checked.
+  f.o.max_duration = 7.0;
+  f.in.to.q[elbow] = -6.3;
+  EXPECT_TRUE(f.run().ok);
+  f.o.max_duration = std::numeric_limits<double>::quiet_NaN();
+  const ConnectiveResult bad = f.run();
+  EXPECT_EQ(bad.reason, RejectReason::InvalidRequest);
+  EXPECT_NE(std::string(bad.message).find("max_duration"), std::string::npos) << bad.message;
+}
+
 TEST(ConnectiveDuration, OneJointAtRestByHand) {
   // Δθ = 0.6 rad on the elbow, both ends at rest, no next action: the bound is C_angular =
   // 1.5 rad/s, and a Hermite with zero end velocities peaks at 1.5 Δθ / T, so T = 0.6 s.

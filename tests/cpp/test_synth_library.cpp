@@ -65,7 +65,7 @@ class TempDir : public ::testing::Test {
 
 TEST_F(TempDir, ClipOfAnotherSkeletonIsListedWithItsProblem) {
   Clip c = shipped()->find("still")->clip;
-  c.joint_angles.conservativeResize(Eigen::NoChange, c.dof_count() - 1);
+  c.joint_angles = Eigen::MatrixXd(c.joint_angles.view().leftCols(c.dof_count() - 1));
   c.dof_names.pop_back();
   c.name = "short";
   build_clip(c);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/math/types.hpp"
+#include "core/motion/frame_matrix.hpp"
 
 namespace kinedyn {
 
@@ -48,7 +49,7 @@ struct Clip {                // immutable after build_clip; shared
   int frame_count = 0;
   std::vector<Vec3> root_position;     // per frame, m, world
   std::vector<Quat> root_orientation;  // per frame (hemisphere-continuous)
-  Eigen::MatrixXd joint_angles;        // frame_count × dof_count (model DOF order, unwrapped)
+  FrameMatrix joint_angles;            // frame_count × dof_count (model DOF order, unwrapped)
   double t_total = 0.0, t_init = 0.0, t_term = 0.0;                         // 3.3
   std::array<std::vector<ConstraintInterval>, kClipPartCount> constraints;  // cover [0, t_total]
   // Per coordinate: 3 root position, 3 root rotation (world rotation vector of
@@ -78,6 +79,26 @@ struct Clip {                // immutable after build_clip; shared
 /// hemisphere-continuous and the angles free of 2π jumps, then computes the splines and the
 /// extrema.  Throws kinedyn::Error "clip NAME: reason".
 void build_clip(Clip& clip);
+
+/// What build_clip needs besides the clip, sized for a number of frames: with a clip reserved
+/// for as many (reserve_clip) it builds without allocating — the transitions and connective
+/// actions a character bakes on the tick path (core/synth).
+struct ClipBuildScratch {
+  ClipBuildScratch() = default;
+  explicit ClipBuildScratch(int frames);
+  std::vector<double> y, m, c, d;  // one coordinate's values, the spline's system
+  std::vector<Vec3> error;         // the orientation B-spline's interpolation error per frame
+};
+void build_clip(Clip& clip, ClipBuildScratch& scratch);
+
+/// Reserves every buffer of `clip` for up to `frames` frames of `dofs` angles and
+/// `intervals` constraint intervals per part, extrema included: building or copying a clip of at
+/// most that size into it allocates nothing.
+void reserve_clip(Clip& clip, int frames, int dofs, int intervals);
+
+/// The largest frame count `clip` holds without allocating (its smallest reservation; 0 when
+/// it was never reserved) for `dofs` angles.
+int clip_frame_capacity(const Clip& clip, int dofs);
 
 struct ClipSample {
   Vec3 root_position{0.0}, root_linear_velocity{0.0}, root_linear_acceleration{0.0};

@@ -24,28 +24,39 @@ Constraint default_constraint(int part) {
 
 void check_timeline(const Clip& c, int part) {
   auto& tl = c.constraints[part];
-  const std::string who = std::string("constraints.") + clip_part_name(static_cast<ClipPart>(part));
+  // Built only on failure: build_clip runs on the tick path (no allocation).
+  auto who = [part] {
+    return std::string("constraints.") + clip_part_name(static_cast<ClipPart>(part));
+  };
   const double tol = 1e-9 * std::max(1.0, c.t_total);
-  if (std::abs(tl.front().begin) > tol) fail(c, who + ": the first interval must begin at 0");
+  if (std::abs(tl.front().begin) > tol) fail(c, who() + ": the first interval must begin at 0");
   if (std::abs(tl.back().end - c.t_total) > tol)
-    fail(c, who + ": the last interval must end at t_total");
+    fail(c, who() + ": the last interval must end at t_total");
   for (size_t k = 0; k < tl.size(); ++k) {
     if (!is_finite(tl[k].begin) || !is_finite(tl[k].end) || !(tl[k].end > tl[k].begin))
-      fail(c, who + "[" + std::to_string(k) + "]: needs finite begin < end");
+      fail(c, who() + "[" + std::to_string(k) + "]: needs finite begin < end");
     if (k > 0 && std::abs(tl[k].begin - tl[k - 1].end) > tol)
-      fail(c, who + "[" + std::to_string(k) + "]: intervals must be contiguous and sorted");
+      fail(c, who() + "[" + std::to_string(k) + "]: intervals must be contiguous and sorted");
   }
 }
 
 /// The rotation coordinates' extrema: the world rotation vector of R(t) R(0)ᵀ sampled 8 times
 /// per frame, kept continuous across the ±π wrap (of the equivalent vectors r + 2πk r̂, the
-/// one nearest the previous sample).
+/// one nearest the previous sample).  Streamed into each coordinate's extrema as they are
+/// sampled: no buffer of samples.
 void rotation_extrema(Clip& c) {
   constexpr int kPerFrame = 8;
   const int samples = (c.frame_count - 1) * kPerFrame + 1;
   const double h = c.frame_time / kPerFrame;
-  std::array<std::vector<double>, 3> v;
-  for (auto& x : v) x.resize(samples);
+  std::array<ExtremaFilter, 3> filters{ExtremaFilter(kExtremumAngleThreshold, c.extrema[3]),
+                                       ExtremaFilter(kExtremumAngleThreshold, c.extrema[4]),
+                                       ExtremaFilter(kExtremumAngleThreshold, c.extrema[5])};
+  auto to0 = [&](const TimedValue& q) { filters[0].add(q); };
+  auto to1 = [&](const TimedValue& q) { filters[1].add(q); };
+  auto to2 = [&](const TimedValue& q) { filters[2].add(q); };
+  SampledTurningPoints<decltype(to0)> s0(h, to0);
+  SampledTurningPoints<decltype(to1)> s1(h, to1);
+  SampledTurningPoints<decltype(to2)> s2(h, to2);
   const Quat q0inv = glm::conjugate(c.root_orientation[0]);
   Vec3 prev(0.0);
   for (int s = 0; s < samples; ++s) {
@@ -67,11 +78,14 @@ void rotation_extrema(Clip& c) {
       r = best;
     }
     prev = r;
-    for (int k = 0; k < 3; ++k) v[k][s] = r[k];
+    s0.add(r[0]);
+    s1.add(r[1]);
+    s2.add(r[2]);
   }
-  for (int k = 0; k < 3; ++k)
-    c.extrema[3 + k] =
-        significant_extrema(sampled_turning_points(v[k], h), kExtremumAngleThreshold);
+  s0.finish();
+  s1.finish();
+  s2.finish();
+  for (ExtremaFilter& f : filters) f.finish();
 }
 
 }  // namespace
@@ -105,7 +119,17 @@ bool parse_clip_part(const std::string& s, ClipPart& p) {
   return false;
 }
 
+ClipBuildScratch::ClipBuildScratch(int frames) {
+  const size_t n = static_cast<size_t>(std::max(frames, 0));
+  y.reserve(n), m.reserve(n), c.reserve(n), d.reserve(n), error.reserve(n);
+}
+
 void build_clip(Clip& c) {
+  ClipBuildScratch scratch;
+  build_clip(c, scratch);
+}
+
+void build_clip(Clip& c, ClipBuildScratch& scratch) {
   // ---- validation ------------------------------------------------------------------------
   if (c.frame_count < 2) fail(c, "needs at least 2 frames, has " + std::to_string(c.frame_count));
   if (!(c.frame_time > 0) || !is_finite(c.frame_time)) fail(c, "frame_time must be finite and > 0");
@@ -136,7 +160,7 @@ void build_clip(Clip& c) {
     fail(c, "t_init and t_term must lie in [0, t_total]");
   for (int p = 0; p < kClipPartCount; ++p) {
     if (c.constraints[p].empty())
-      c.constraints[p] = {ConstraintInterval{0.0, c.t_total, default_constraint(p)}};
+      c.constraints[p].push_back(ConstraintInterval{0.0, c.t_total, default_constraint(p)});
     check_timeline(c, p);
     c.constraints[p].front().begin = 0.0;
     c.constraints[p].back().end = c.t_total;
@@ -154,26 +178,69 @@ void build_clip(Clip& c) {
     }
 
   // ---- splines -------------------------------------------------------------------------
+  // Every buffer is the clip's own or the scratch's, resized within its room: a clip reserved
+  // for n frames (reserve_clip) builds without allocating.
   const int nc = 3 + c.dof_count();
   c.coordinate_count = nc;
   c.spline.assign(static_cast<size_t>(n - 1) * 4 * nc, 0.0);
-  c.extrema.assign(6 + c.dof_count(), {});
-  std::vector<double> y(n);
+  c.extrema.resize(6 + c.dof_count());
+  scratch.y.resize(n), scratch.m.resize(n), scratch.c.resize(n), scratch.d.resize(n);
+  double* y = scratch.y.data();
   for (int j = 0; j < nc; ++j) {
     for (int f = 0; f < n; ++f) y[f] = j < 3 ? c.root_position[f][j] : c.joint_angles(f, j - 3);
-    const auto pieces = natural_cubic_spline(y, c.frame_time);
-    for (int i = 0; i < n - 1; ++i)
+    natural_cubic_spline_moments(y, n, c.frame_time, scratch.m.data(), scratch.c.data(),
+                                 scratch.d.data());
+    for (int i = 0; i < n - 1; ++i) {
+      const std::array<double, 4> piece = natural_cubic_piece(y, scratch.m.data(), i, c.frame_time);
       for (int pw = 0; pw < 4; ++pw)
-        c.spline[(static_cast<size_t>(i) * 4 + pw) * nc + j] = pieces[i][pw];
+        c.spline[(static_cast<size_t>(i) * 4 + pw) * nc + j] = piece[pw];
+    }
     const int coord = j < 3 ? j : j + 3;
-    c.extrema[coord] =
-        significant_extrema(cubic_turning_points(pieces, c.frame_time),
-                            j < 3 ? kExtremumPositionThreshold : kExtremumAngleThreshold);
+    ExtremaFilter filter(j < 3 ? kExtremumPositionThreshold : kExtremumAngleThreshold,
+                         c.extrema[coord]);
+    cubic_turning_points(c.spline.data() + j, nc, n - 1, c.frame_time, filter);
+    filter.finish();
   }
-  quat_bspline_controls(c.root_orientation, c.orientation_control, c.orientation_increment);
+  quat_bspline_controls(c.root_orientation, c.orientation_control, c.orientation_increment,
+                        scratch.error);
   rotation_extrema(c);
   // The end times are computed from frame_time sums; pin them to t_total exactly.
   for (auto& e : c.extrema) e.back() = c.t_total;
+}
+
+void reserve_clip(Clip& c, int frames, int dofs, int intervals) {
+  const size_t n = static_cast<size_t>(std::max(frames, 2));
+  const size_t nc = 3 + static_cast<size_t>(dofs);
+  c.root_position.reserve(n);
+  c.root_orientation.reserve(n);
+  c.joint_angles.reserve(static_cast<int>(n), dofs);
+  c.dof_names.reserve(dofs);
+  c.spline.reserve((n - 1) * 4 * nc);
+  c.orientation_control.reserve(n + 2);
+  c.orientation_increment.reserve(n + 2);
+  for (auto& tl : c.constraints) tl.reserve(intervals);
+  // Extrema: a coordinate has at most as many as its candidates — two turning points per
+  // spline piece plus the ends, or every rotation sample (8 a frame) plus the end.
+  if (c.extrema.size() < 6 + static_cast<size_t>(dofs)) c.extrema.resize(6 + dofs);
+  for (size_t k = 0; k < c.extrema.size(); ++k)
+    c.extrema[k].reserve(k >= 3 && k < 6 ? (n - 1) * 8 + 2 : 2 * (n - 1) + 2);
+}
+
+int clip_frame_capacity(const Clip& c, int dofs) {
+  const size_t nc = 3 + static_cast<size_t>(dofs);
+  size_t frames = std::min(
+      {c.root_position.capacity(), c.root_orientation.capacity(),
+       dofs > 0 ? c.joint_angles.capacity() / dofs : c.root_position.capacity(),
+       c.spline.capacity() / (4 * nc) + 1,
+       c.orientation_control.capacity() >= 2 ? c.orientation_control.capacity() - 2 : 0,
+       c.orientation_increment.capacity() >= 2 ? c.orientation_increment.capacity() - 2 : 0});
+  if (c.extrema.size() < 6 + static_cast<size_t>(dofs)) return 0;
+  for (size_t k = 0; k < c.extrema.size(); ++k) {
+    const size_t cap = c.extrema[k].capacity();
+    frames = std::min(frames, k >= 3 && k < 6 ? (cap >= 2 ? (cap - 2) / 8 + 1 : 0)
+                                              : (cap >= 2 ? (cap - 2) / 2 + 1 : 0));
+  }
+  return static_cast<int>(frames);
 }
 
 void check_clip_fits(const Clip& clip, const std::vector<std::string>& names,

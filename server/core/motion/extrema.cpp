@@ -5,57 +5,74 @@
 
 namespace kinedyn {
 
-std::vector<double> significant_extrema(const std::vector<TimedValue>& p, double threshold) {
-  std::vector<double> out;
-  if (p.empty()) return out;
+ExtremaFilter::ExtremaFilter(double threshold, std::vector<double>& out)
+    : threshold_(threshold), out_(out) {
+  out_.clear();
+}
+
+void ExtremaFilter::add(const TimedValue& q) {
+  last_ = q;
+  if (!started_) {
+    started_ = true;
+    hi_ = lo_ = ext_ = q;
+    t0_ = q.t;
+    return;
+  }
   // A zigzag filter: until the first move of `threshold` the direction is open; then follow
   // the running extreme and emit it when the coordinate has come back by `threshold`.
-  int dir = 0;
-  TimedValue hi = p.front(), lo = p.front(), ext = p.front();
-  const double t0 = p.front().t, t_end = p.back().t;
-  for (size_t k = 1; k < p.size(); ++k) {
-    const TimedValue& q = p[k];
-    if (dir == 0) {
-      if (q.v > hi.v) hi = q;
-      if (q.v < lo.v) lo = q;
-      if (hi.v - lo.v >= threshold) {
-        if (hi.t > lo.t) {  // rose from lo
-          if (lo.t > t0) out.push_back(lo.t);
-          dir = 1, ext = hi;
-        } else {
-          if (hi.t > t0) out.push_back(hi.t);
-          dir = -1, ext = lo;
-        }
+  if (dir_ == 0) {
+    if (q.v > hi_.v) hi_ = q;
+    if (q.v < lo_.v) lo_ = q;
+    if (hi_.v - lo_.v >= threshold_) {
+      if (hi_.t > lo_.t) {  // rose from lo
+        if (lo_.t > t0_) out_.push_back(lo_.t);
+        dir_ = 1, ext_ = hi_;
+      } else {
+        if (hi_.t > t0_) out_.push_back(hi_.t);
+        dir_ = -1, ext_ = lo_;
       }
-    } else if (dir > 0) {
-      if (q.v >= ext.v)
-        ext = q;
-      else if (ext.v - q.v >= threshold)
-        out.push_back(ext.t), dir = -1, ext = q;
-    } else {
-      if (q.v <= ext.v)
-        ext = q;
-      else if (q.v - ext.v >= threshold)
-        out.push_back(ext.t), dir = 1, ext = q;
     }
+  } else if (dir_ > 0) {
+    if (q.v >= ext_.v)
+      ext_ = q;
+    else if (ext_.v - q.v >= threshold_)
+      out_.push_back(ext_.t), dir_ = -1, ext_ = q;
+  } else {
+    if (q.v <= ext_.v)
+      ext_ = q;
+    else if (q.v - ext_.v >= threshold_)
+      out_.push_back(ext_.t), dir_ = 1, ext_ = q;
   }
-  while (!out.empty() && out.back() >= t_end) out.pop_back();
-  out.push_back(t_end);
+}
+
+void ExtremaFilter::finish() {
+  if (!started_) return;
+  const double t_end = last_.t;
+  while (!out_.empty() && out_.back() >= t_end) out_.pop_back();
+  out_.push_back(t_end);
+}
+
+std::vector<double> significant_extrema(const std::vector<TimedValue>& p, double threshold) {
+  std::vector<double> out;
+  ExtremaFilter f(threshold, out);
+  for (const TimedValue& q : p) f.add(q);
+  f.finish();
   return out;
 }
 
-std::vector<TimedValue> cubic_turning_points(const std::vector<std::array<double, 4>>& pieces,
-                                             double h) {
-  std::vector<TimedValue> out;
-  auto value = [&](size_t i, double s) {
-    const auto& c = pieces[i];
-    return c[0] + s * (c[1] + s * (c[2] + s * c[3]));
+namespace {
+
+/// The candidates of a piecewise cubic, each handed to `add`: `coef(i, power)` is the
+/// coefficient of s^power of piece i.
+template <class Coef, class Add>
+void scan_cubic(const Coef& coef, std::size_t count, double h, const Add& add) {
+  auto value = [&](std::size_t i, double s) {
+    return coef(i, 0) + s * (coef(i, 1) + s * (coef(i, 2) + s * coef(i, 3)));
   };
-  out.push_back({0.0, pieces[0][0]});
-  for (size_t i = 0; i < pieces.size(); ++i) {
+  add(TimedValue{0.0, coef(0, 0)});
+  for (std::size_t i = 0; i < count; ++i) {
     // Roots of the derivative c1 + 2 c2 s + 3 c3 s² in (0, h] where it changes sign.
-    const auto& c = pieces[i];
-    const double a = 3.0 * c[3], b = 2.0 * c[2], cc = c[1];
+    const double a = 3.0 * coef(i, 3), b = 2.0 * coef(i, 2), cc = coef(i, 1);
     double roots[2];
     int n = 0;
     const double scale = std::abs(a) * h * h + std::abs(b) * h + std::abs(cc);
@@ -75,33 +92,34 @@ std::vector<TimedValue> cubic_turning_points(const std::vector<std::array<double
     for (int r = 0; r < n; ++r) {
       const double s = roots[r];
       if (!(s > 0.0 && s <= h)) continue;
-      out.push_back({i * h + s, value(i, s)});
+      add(TimedValue{i * h + s, value(i, s)});
     }
   }
-  const size_t last = pieces.size() - 1;
-  out.push_back({pieces.size() * h, value(last, h)});
+  add(TimedValue{count * h, value(count - 1, h)});
+}
+
+}  // namespace
+
+void cubic_turning_points(const double* coefficients, std::size_t stride, std::size_t count,
+                          double h, ExtremaFilter& filter) {
+  scan_cubic([&](std::size_t i, int power) { return coefficients[(i * 4 + power) * stride]; },
+             count, h, [&](const TimedValue& q) { filter.add(q); });
+}
+
+std::vector<TimedValue> cubic_turning_points(const std::vector<std::array<double, 4>>& pieces,
+                                             double h) {
+  std::vector<TimedValue> out;
+  scan_cubic([&](std::size_t i, int power) { return pieces[i][power]; }, pieces.size(), h,
+             [&](const TimedValue& q) { out.push_back(q); });
   return out;
 }
 
 std::vector<TimedValue> sampled_turning_points(const std::vector<double>& v, double h) {
   std::vector<TimedValue> out;
-  const size_t n = v.size();
-  out.push_back({0.0, v[0]});
-  for (size_t k = 1; k + 1 < n; ++k) {
-    const double d0 = v[k] - v[k - 1], d1 = v[k + 1] - v[k];
-    if (!((d0 > 0 && d1 <= 0) || (d0 < 0 && d1 >= 0))) continue;
-    // Vertex of the parabola through the three samples.
-    const double curv = v[k + 1] - 2.0 * v[k] + v[k - 1];
-    double off = 0.0, val = v[k];
-    if (std::abs(curv) > 0) {
-      off = 0.5 * (v[k - 1] - v[k + 1]) / curv;
-      if (off < -0.5) off = -0.5;
-      if (off > 0.5) off = 0.5;
-      val = v[k] + 0.25 * (v[k + 1] - v[k - 1]) * off;
-    }
-    out.push_back({(k + off) * h, val});
-  }
-  out.push_back({(n - 1) * h, v[n - 1]});
+  auto add = [&](const TimedValue& q) { out.push_back(q); };
+  SampledTurningPoints<decltype(add)> scan(h, add);
+  for (double x : v) scan.add(x);
+  scan.finish();
   return out;
 }
 

@@ -34,7 +34,14 @@ void increments(const std::vector<Quat>& c, std::vector<Vec3>& d) {
 
 void quat_bspline_controls(const std::vector<Quat>& frames, std::vector<Quat>& control,
                            std::vector<Vec3>& increment) {
+  std::vector<Vec3> error;
+  quat_bspline_controls(frames, control, increment, error);
+}
+
+void quat_bspline_controls(const std::vector<Quat>& frames, std::vector<Quat>& control,
+                           std::vector<Vec3>& increment, std::vector<Vec3>& err) {
   const size_t n = frames.size();
+  err.resize(n);
   control.assign(n + 2, Quat(1.0, 0.0, 0.0, 0.0));
   for (size_t k = 0; k < n; ++k) control[k + 1] = frames[k];
   mirror_ends(control);
@@ -44,7 +51,6 @@ void quat_bspline_controls(const std::vector<Quat>& frames, std::vector<Quat>& c
   // linear case).
   for (int iter = 0; iter < 200; ++iter) {
     double worst = 0.0;
-    std::vector<Vec3> err(n);
     for (size_t k = 0; k < n; ++k) {
       err[k] = log_relative(knot_value(control, increment, k), frames[k]);
       worst = std::max(worst, glm::length(err[k]));

@@ -20,6 +20,10 @@ namespace kinedyn {
 /// (hemisphere-continuous, at least 2).  Iterates to an interpolation error below 1e-12 rad.
 void quat_bspline_controls(const std::vector<Quat>& frames, std::vector<Quat>& control,
                            std::vector<Vec3>& increment);
+/// The same with the per-frame error in `error` (scratch): no allocation when the three have
+/// room (frames.size() + 2 controls and increments, frames.size() errors).
+void quat_bspline_controls(const std::vector<Quat>& frames, std::vector<Quat>& control,
+                           std::vector<Vec3>& increment, std::vector<Vec3>& error);
 
 /// The curve on interval i at u ∈ [0, 1] with knot spacing dt: orientation, world angular
 /// velocity and acceleration.

@@ -119,19 +119,19 @@ synth::SynthDecision start_protective_step(const Model& model, const ReactionDec
   in.next = nullptr;
   in.base_limb = static_cast<int>(base);
   in.flying_limb = static_cast<int>(flying);
+  // Generated into one of the character's slots (synth/generated_actions.hpp): no allocation.
+  std::shared_ptr<synth::Action> slot = c.synth_ws->generated.acquire();
   ws.last_step =
-      synth::generate_connective_action(model, in, o.connective, ws.connective, ws.step_clip);
+      synth::generate_connective_action(model, in, o.connective, ws.connective, slot->clip);
   if (!ws.last_step.ok) {
     synth::SynthDecision no;
     no.reason = ws.last_step.reason;
     no.message = ws.last_step.message;
     return no;
   }
-  ws.step_clip.name = "protective_step";
-  // Moved into the action (as the synthesizer's recovery clip, synthesizer.cpp): no buffer of
-  // the longest step ever taken stays in the workspace.
-  std::shared_ptr<const synth::Action> step =
-      synth::make_action(std::move(ws.step_clip), "generated", "", model);
+  slot->clip.name = "protective_step";
+  synth::remake_action(*slot, "generated", model, c.synth_ws->generated.scratch());
+  std::shared_ptr<const synth::Action> step = std::move(slot);
   return request_reactive(model, c, std::move(step), ws.last_step.landing_time, false, o);
 }
 
@@ -167,10 +167,10 @@ Vec3 feet_midpoint(const Model& model, const Kinematics& k) {
 /// cut, by x, z and heading) with its feet where the figure's feet are and its heading the
 /// figure's: the figure has slid, rolled or been thrown away from where its fall was planned,
 /// and a stand-up "keeps the feet where they are".  Allocation-free except for the clip's
-/// rebuild (once per fall).
+/// rebuild, in place with the synthesizer's scratch.
 void move_target_for_stand_up(const Model& model, synth::SynthesizerState& s,
-                              const synth::Action& stand_up, const BodyState& figure,
-                              ReactionWorkspace& ws) {
+                              synth::SynthesizerWorkspace& synth_ws, const synth::Action& stand_up,
+                              const BodyState& figure, ReactionWorkspace& ws) {
   Clip& c = s.motion[s.active];
   if (c.frame_count <= 0) return;
   forward_kinematics(model, figure, ws.kin);
@@ -193,7 +193,7 @@ void move_target_for_stand_up(const Model& model, synth::SynthesizerState& s,
     c.root_position[i] = p.apply(c.root_position[i]);
     c.root_orientation[i] = p.apply(c.root_orientation[i]);
   }
-  build_clip(c);
+  build_clip(c, synth_ws.build);
   s.placement.offset = p.apply(s.placement.offset);
   s.placement.yaw += p.yaw;
 }
@@ -213,7 +213,7 @@ void follow(const Model& model, const ReactionSettings& settings, const Prepared
     const Vec3 front = to_mat3(c.sim->body.root_orientation) * Vec3(0.0, 0.0, 1.0);
     const FallDirection side = front.y >= 0.0 ? FallDirection::Backward : FallDirection::Forward;
     const std::shared_ptr<const synth::Action>& stand_up = prepared->stand_up(side);
-    move_target_for_stand_up(model, *c.synth, *stand_up, c.sim->body, *c.ws);
+    move_target_for_stand_up(model, *c.synth, *c.synth_ws, *stand_up, c.sim->body, *c.ws);
     const synth::SynthDecision d = request_reactive(model, c, stand_up, -1.0, false, o);
     if (d.accepted) {
       p.action_id = d.id;

@@ -24,7 +24,9 @@
 //    action's initial posture (synth::request_recovery).
 //
 // A reaction ends when its action is no longer the synthesizer's current one or has finished.
-// Only a rare step allocates: the one that generates a step action (its Action is new).
+// Nothing allocates: a step action or a recovery is generated into one of the character's
+// preallocated slots (synth/generated_actions.hpp), the target motions are baked into the
+// synthesizer's reserved buffers.
 #include <array>
 
 #include "core/reaction/prepared_reactions.hpp"
@@ -59,7 +61,6 @@ struct ReactionWorkspace {
   synth::ConnectiveInput input;
   ClipSample sample;
   BodyState upper_body, terminal;
-  Clip step_clip;
   synth::ConnectiveResult last_step;  // the last protective step's generation
   Kinematics kin;                     // placing a stand-up by the feet
 };

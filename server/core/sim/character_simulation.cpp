@@ -147,7 +147,11 @@ void free_body_motion(const Model& model, CharacterSimulation& sim, SimulationWo
     ws.free_matrix(j, j) += h_step * c;
   }
   // The root rows: 0 − b_r.
-  ws.free_rhs.head<6>() = -(ws.free_tau.head<6>() - dyn.H.topRightCorner(6, n) * ws.acc.qdd);
+  // (The product into a fixed-size vector with noalias: evaluated in place, where the expression
+  // above made Eigen allocate a temporary every free-flight step.)
+  Eigen::Matrix<double, 6, 1> coupling;
+  coupling.noalias() = dyn.H.topRightCorner(6, n) * ws.acc.qdd;
+  ws.free_rhs.head<6>() = coupling - ws.free_tau.head<6>();
   // H + h C has H's sparsity (C is diagonal; two limbs share no inertia): its factorization
   // along the kinematic tree (collision_inertia_factorization.hpp) costs Σ depth², a tenth of
   // the dense LDLT it replaced, and solves the same system (to rounding, ~1e-15 relative).

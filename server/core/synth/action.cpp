@@ -14,12 +14,15 @@ namespace {
 // Profile samples per frame: the splines' velocity peaks can lie between frames.
 constexpr int kSamplesPerFrame = 2;
 
-VelocityProfile compute_profile(const Clip& clip, const Model& model) {
-  VelocityProfile p;
+void compute_profile(const Clip& clip, const Model& model, ActionScratch& scratch,
+                     VelocityProfile& p) {
   p.joint.assign(model.dof_count(), 0.0);
-  ClipSample s = ClipSample::for_clip(clip);
-  BodyState b = BodyState::standing(model);
-  Kinematics k(model);
+  p.root_linear = 0.0;
+  p.root_angular = 0.0;
+  p.limb.fill(0.0);
+  ClipSample& s = scratch.sample;
+  BodyState& b = scratch.body;
+  Kinematics& k = scratch.kin;
   const int samples = std::max(1, (clip.frame_count - 1) * kSamplesPerFrame);
   for (int i = 0; i <= samples; ++i) {
     sample_clip(clip, clip.t_total * i / samples, s);
@@ -34,7 +37,6 @@ VelocityProfile compute_profile(const Clip& clip, const Model& model) {
       p.limb[li] =
           std::max(p.limb[li], glm::length(k.linear_velocity[model.limbs[li].segments[2]]));
   }
-  return p;
 }
 
 }  // namespace
@@ -70,8 +72,25 @@ std::shared_ptr<const Action> make_action(Clip clip, std::string source, std::st
     throw Error("action " + a->name + ": the clip is not built (build_clip)");
   std::string why;
   if (!action_fits(*a, model, &why)) throw Error(why);
-  a->profile = compute_profile(a->clip, model);
+  ActionScratch scratch(model);
+  compute_profile(a->clip, model, scratch, a->profile);
   return a;
+}
+
+ActionScratch::ActionScratch(const Model& model) : body(BodyState::standing(model)), kin(model) {
+  sample.q = sample.qd = sample.qdd = Eigen::VectorXd::Zero(model.dof_count());
+}
+
+void remake_action(Action& a, const char* source, const Model& model, ActionScratch& scratch) {
+  a.name = a.clip.name;
+  a.source = source;
+  a.path.clear();
+  a.model = a.clip.model;
+  if (a.clip.frame_count < 2 || a.clip.spline.empty())
+    throw Error("action " + a.name + ": the clip is not built (build_clip)");
+  std::string why;
+  if (!action_fits(a, model, &why)) throw Error(why);
+  compute_profile(a.clip, model, scratch, a.profile);
 }
 
 }  // namespace kinedyn::synth

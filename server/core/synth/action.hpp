@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/kinematics/forward_kinematics.hpp"
 #include "core/model/model.hpp"
 #include "core/motion/clip.hpp"
 
@@ -39,6 +40,21 @@ struct Action {
 /// names and order; kinedyn::Error "action NAME: ..." otherwise) and computes its profile.
 std::shared_ptr<const Action> make_action(Clip clip, std::string source, std::string path,
                                           const Model& model);
+
+/// What computing an action's profile needs (sized once for a model): generated actions are
+/// made on the tick path (generated_actions.hpp) and must not allocate.
+struct ActionScratch {
+  explicit ActionScratch(const Model& model);
+  ClipSample sample;
+  BodyState body;
+  Kinematics kin;
+};
+
+/// make_action in place, for an action whose clip (built, in `action.clip`) was just generated:
+/// names it after its clip, sets its source and model, checks that it fits and computes its
+/// profile — without allocating once `action` has held one of the model's actions (its strings and
+/// profile keep their room).  Throws kinedyn::Error as make_action.
+void remake_action(Action& action, const char* source, const Model& model, ActionScratch& scratch);
 
 /// Whether `action` can drive a character of `model` (its DOF names and order); when not,
 /// `why` says what differs.

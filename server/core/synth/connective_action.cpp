@@ -74,10 +74,16 @@ bool has_sole(const Model& m, int foot_segment) {
 
 }  // namespace
 
+int connective_frame_bound(const ConnectiveOptions& o) {
+  // As the duration is rounded up to whole frames below, plus the frame at t = 0.
+  return std::max(1, static_cast<int>(std::ceil(o.max_duration / o.frame_time - 1e-9))) + 1;
+}
+
 ConnectiveWorkspace::ConnectiveWorkspace(const Model& model)
     : kin_from(model),
       kin_to(model),
       kin(model),
+      build(connective_frame_bound()),
       pose(BodyState::standing(model)),
       v_limit(Eigen::VectorXd::Zero(model.dof_count())) {
   forward_kinematics(model, pose, kin);
@@ -103,9 +109,12 @@ ConnectiveResult generate_connective_action(const Model& model, const Connective
     r.message = "connective action: a posture is NaN or Inf";
     return r;
   }
-  if (!(o.frame_time > 0) || !(o.c_angular > 0) || !(o.c_spatial > 0)) {
+  if (!(o.frame_time > 0) || !(o.c_angular > 0) || !(o.c_spatial > 0) ||
+      !(o.max_duration >= o.min_duration) || !is_finite(o.max_duration)) {
     r.reason = RejectReason::InvalidRequest;
-    r.message = "connective action: frame_time, c_angular and c_spatial must be > 0";
+    r.message =
+        "connective action: frame_time, c_angular and c_spatial must be > 0, max_duration finite "
+        "and >= min_duration";
     return r;
   }
   forward_kinematics(model, in.from, ws.kin_from);
@@ -227,6 +236,15 @@ ConnectiveResult generate_connective_action(const Model& model, const Connective
   r.root_duration = std::max(r.root_duration, T_rot);
   const double phases = T_ab + T_bc + T_cd;
   double T = std::max({r.joint_duration, r.root_duration, phases, o.min_duration});
+  if (!(T <= o.max_duration + 1e-9)) {
+    // Refused, not shortened: a faster motion would break eq. 3.5's velocity bounds.
+    r.reason = RejectReason::Unreachable;
+    r.message =
+        "connective action: eq. 3.5 needs longer than its bound (ConnectiveOptions::max_duration, "
+        "4 s by default): the postures are too far apart";
+    r.duration = T;
+    return r;
+  }
   const int frames = std::max(1, static_cast<int>(std::ceil(T / o.frame_time - 1e-9)));
   T = frames * o.frame_time;
   // The phases share the whole duration in proportion (slower keeps every bound).
@@ -356,7 +374,7 @@ ConnectiveResult generate_connective_action(const Model& model, const Connective
     set_interval(out, limb_part(hand), 0.0, T,
                  c == Constraint::Supporting ? Constraint::Spatial : c);
   }
-  if (o.build) build_clip(out);
+  if (o.build) build_clip(out, ws.build);
   r.ok = true;
   return r;
 }

@@ -42,6 +42,14 @@ struct ConnectiveInput {
   int flying_limb = -1;  // LimbId of the flying foot; -1: chosen (the other foot if it moves)
 };
 
+/// The longest connective action a character generates, s: eq. 3.5 gives a duration from how far
+/// apart the postures are, without a bound; a character's buffers (its target motions, its
+/// generated actions) are sized for this one, and a longer one is refused (Unreachable), never
+/// cut short.  At the slowest of eq. 3.5's bounds (C = 1.5 rad/s, 0.6 m/s) 4 s move a joint by
+/// 4 rad (T = 1.5 Δ / v) or the root by 1.6 m: farther than a character reaches from where it
+/// stands.
+inline constexpr double kMaxConnectiveDuration = 4.0;
+
 struct ConnectiveOptions {
   double c_angular = 1.5;            // rad/s, C of eq. 3.5 for joint angles and the root's rotation
   double c_spatial = 0.6;            // m/s, C of eq. 3.5 for the root and the end effectors
@@ -51,6 +59,7 @@ struct ConnectiveOptions {
   double move_threshold = 0.01;      // m: a foot that moves less than this does not fly
   double min_duration = 2.0 / 30.0;  // s
   double frame_time = 1.0 / 30.0;
+  double max_duration = kMaxConnectiveDuration;  // s; longer: refused (Unreachable)
   // true: `out` is built (build_clip: splines, extrema), ready to sample or wrap in an Action.
   // false: only its frames, constraints and durations (what the synthesizer copies into the
   // target motion, which it builds once) — most of the cost of a built clip is its fitting.
@@ -72,10 +81,14 @@ struct ConnectiveResult {
   double foot_duration = 0.0;   // flying foot phases (b→c) + (c→d)
 };
 
+/// Frames of the longest connective action `options` allow (max_duration at frame_time).
+int connective_frame_bound(const ConnectiveOptions& options = {});
+
 /// Scratch for one character (sized once).
 struct ConnectiveWorkspace {
   explicit ConnectiveWorkspace(const Model& model);
   Kinematics kin_from, kin_to, kin;
+  ClipBuildScratch build;  // options.build: the clip built in place (connective_frame_bound)
   BodyState pose;
   Eigen::VectorXd v_limit;               // per DOF, rad/s
   std::array<double, 2> ankle_height{};  // standing height of each ankle (right, left leg), m
@@ -85,7 +98,9 @@ struct ConnectiveWorkspace {
 /// Ttotal, Tinit = landing time (or Ttotal/3 without a flying foot), Tterm = 0; built with
 /// build_clip when options.build).  `out.name` becomes "connective".  No kinedyn::Error for
 /// unreachable postures: the result says why (reason Unreachable / NoCommonSupport /
-/// InvalidRequest).
+/// InvalidRequest); a duration above options.max_duration is Unreachable (`duration` says how
+/// long it would have been).  Allocates nothing when `out` is reserved for
+/// connective_frame_bound(options) frames (reserve_clip) and holds the model's DOF names.
 ConnectiveResult generate_connective_action(const Model& model, const ConnectiveInput& in,
                                             const ConnectiveOptions& options,
                                             ConnectiveWorkspace& ws, Clip& out);

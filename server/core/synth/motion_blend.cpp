@@ -62,6 +62,12 @@ double blend_weight(const BlendParams& bp, double t2) {
 
 void bake_blend(const Model& model, const Clip& a, const Action& action, const Placement2D& pl,
                 const BlendParams& bp, BlendWorkspace& ws, Clip& out) {
+  ClipBuildScratch build;
+  bake_blend(model, a, action, pl, bp, ws, out, build);
+}
+
+void bake_blend(const Model& model, const Clip& a, const Action& action, const Placement2D& pl,
+                const BlendParams& bp, BlendWorkspace& ws, Clip& out, ClipBuildScratch& build) {
   const Clip& b = action.clip;
   const int n = model.dof_count();
   const double dt = bp.frame_time;
@@ -200,7 +206,7 @@ void bake_blend(const Model& model, const Clip& a, const Action& action, const P
     out.root_orientation[f] = p.root_orientation;
     out.joint_angles.row(f) = p.q.transpose();
   }
-  build_clip(out);
+  build_clip(out, build);
 }
 
 }  // namespace kinedyn::synth

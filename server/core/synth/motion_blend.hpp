@@ -47,5 +47,9 @@ double blend_weight(const BlendParams& bp, double t2);
 /// durations; name and source from B).  `out` must not be `a`.
 void bake_blend(const Model& model, const Clip& a, const Action& b, const Placement2D& placement,
                 const BlendParams& params, BlendWorkspace& ws, Clip& out);
+/// The same, built with `build`: no allocation when `out` and `build` have room for B's frames
+/// (the synthesizer's target motions, reserve_clip).
+void bake_blend(const Model& model, const Clip& a, const Action& b, const Placement2D& placement,
+                const BlendParams& params, BlendWorkspace& ws, Clip& out, ClipBuildScratch& build);
 
 }  // namespace kinedyn::synth

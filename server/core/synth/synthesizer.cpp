@@ -56,7 +56,7 @@ double support_from_start(const Clip& c, ClipPart part) {
 /// Concatenates the connective action and B (placed) into `out`: B's t = 0 at the connective
 /// action's end.
 void bake_connection(const Clip& conn, const Action& action, const Placement2D& pl,
-                     ClipSample& sample, BodyState& pose, Clip& out) {
+                     ClipSample& sample, BodyState& pose, ClipBuildScratch& build, Clip& out) {
   const Clip& b = action.clip;
   const int n = b.dof_count();
   const int fc = conn.frame_count;
@@ -102,7 +102,7 @@ void bake_connection(const Clip& conn, const Action& action, const Placement2D& 
     }
     if (!tl.empty()) tl.back().end = out.t_total;
   }
-  build_clip(out);
+  build_clip(out, build);
 }
 
 /// The request the next AFTER_CURRENT one follows: the last queued, else the current action.
@@ -188,7 +188,7 @@ SynthDecision perform(const Model& model, SynthesizerState& s, SynthesizerWorksp
     bp.hold_until = t_cut;
     bp.release_blend = o.hold_release_blend;
     bp.frame_time = kFrameTime;
-    bake_blend(model, a, b, pl, bp, ws.blend, spare);
+    bake_blend(model, a, b, pl, bp, ws.blend, spare, ws.build);
     if (immediate) {
       finish_current(s, true);
       s.previous.reset();
@@ -249,7 +249,7 @@ SynthDecision perform(const Model& model, SynthesizerState& s, SynthesizerWorksp
         generate_connective_action(model, in, co, ws.connective, ws.connective_clip);
     if (!ws.last_connective.ok)
       return reject(ws.last_connective.reason, ws.last_connective.message);
-    bake_connection(ws.connective_clip, b, pl, ws.sample, ws.to, spare);
+    bake_connection(ws.connective_clip, b, pl, ws.sample, ws.to, ws.build, spare);
     finish_current(s, immediate && !over);
     s.previous.reset();
   }
@@ -288,32 +288,49 @@ PartConstraints constraints_at(const Clip& clip, double t) {
   return c;
 }
 
+int synthesizer_frame_bound(double longest_action_s) {
+  return static_cast<int>(std::ceil(std::max(longest_action_s, 1.0) * 30.0)) + 1 +
+         connective_frame_bound();
+}
+
+namespace {
+// Constraint intervals per part a target motion holds: the connective action's few and the
+// action's own (the shipped actions have at most 5; an upload with more grows the buffer once).
+constexpr int kMotionIntervals = 32;
+}  // namespace
+
 SynthesizerState::SynthesizerState(const Model& model, double longest_action_s) {
-  // Room for the longest action behind a connective action of a few seconds: transitions
-  // reuse these buffers.
-  const size_t frames =
-      static_cast<size_t>(std::ceil(std::max(longest_action_s, 1.0) * 30.0)) + 120;
+  // Room for the longest action behind the longest connective action: transitions reuse these
+  // buffers.
+  const int frames = synthesizer_frame_bound(longest_action_s);
   for (Clip& c : motion) {
-    c.root_position.reserve(frames);
-    c.root_orientation.reserve(frames);
-    c.orientation_control.reserve(frames + 2);
-    c.orientation_increment.reserve(frames + 2);
-    c.spline.reserve(frames * 4 * (3 + model.dof_count()));
-    c.dof_names.reserve(model.dof_count());
+    reserve_clip(c, frames, model.dof_count(), kMotionIntervals);
+    // The strings a transition copies in: names are at most 64 characters (world/command_checks),
+    // the DOF names the model's.
+    c.name.reserve(64);
+    c.model.reserve(std::max<size_t>(64, model.name.size()));
+    c.dof_names.resize(model.dof_count());
+    for (int d = 0; d < model.dof_count(); ++d) c.dof_names[d] = model.dofs[d].name;
   }
 }
 
-SynthesizerWorkspace::SynthesizerWorkspace(const Model& model)
+SynthesizerWorkspace::SynthesizerWorkspace(const Model& model, double longest_action_s)
     : blend(model),
       connective(model),
       sample(),
       from(BodyState::standing(model)),
       to(BodyState::standing(model)),
       kin_a(model),
-      kin_b(model) {
+      kin_b(model),
+      build(synthesizer_frame_bound(longest_action_s)),
+      generated(model, connective_frame_bound()) {
   sample.q = sample.qd = sample.qdd = Eigen::VectorXd::Zero(model.dof_count());
   connective_input.from = from;
   connective_input.to = to;
+  reserve_clip(connective_clip, connective_frame_bound(), model.dof_count(), 4);
+  connective_clip.model.reserve(model.name.size());
+  connective_clip.dof_names.resize(model.dof_count());
+  for (int d = 0; d < model.dof_count(); ++d) connective_clip.dof_names[d] = model.dofs[d].name;
 }
 
 void clear_events(SynthesizerState& s) {
@@ -451,15 +468,14 @@ SynthDecision request_recovery(const Model& model, SynthesizerState& s, Synthesi
   in.flying_limb = -1;
   ConnectiveOptions co = o.connective;
   co.build = true;  // wrapped in an Action below
-  ws.last_connective = generate_connective_action(model, in, co, ws.connective, ws.connective_clip);
+  // Generated into a slot of the character's own (generated_actions.hpp): nothing allocates,
+  // and nothing of it stays behind once the recovery has been played.
+  std::shared_ptr<Action> slot = ws.generated.acquire();
+  ws.last_connective = generate_connective_action(model, in, co, ws.connective, slot->clip);
   if (!ws.last_connective.ok) return reject(ws.last_connective.reason, ws.last_connective.message);
-  ws.connective_clip.name = "recovery";
-  // Moved, not copied: the action owns the clip while it plays, and the workspace keeps no
-  // buffers sized for the longest recovery this character ever made (a per-character high-water
-  // mark that grew the soak's memory for as long as rarer, longer recoveries kept coming:
-  // docs/RELIABILITY.md, "Soak").  The next connective action rebuilds every field.
-  std::shared_ptr<const Action> recovery =
-      make_action(std::move(ws.connective_clip), "generated", "", model);
+  slot->clip.name = "recovery";
+  remake_action(*slot, "generated", model, ws.generated.scratch());
+  std::shared_ptr<const Action> recovery = std::move(slot);
   finish_current(s, true);
   s.previous.reset();
   s.motion[1 - s.active] = recovery->clip;

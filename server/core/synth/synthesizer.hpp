@@ -26,6 +26,7 @@
 
 #include "core/synth/action.hpp"
 #include "core/synth/connective_action.hpp"
+#include "core/synth/generated_actions.hpp"
 #include "core/synth/motion_blend.hpp"
 #include "core/synth/placement.hpp"
 #include "core/synth/transition.hpp"
@@ -80,6 +81,11 @@ struct QueuedRequest {
   std::uint32_t id = 0;
 };
 
+/// Frames of the longest target motion a transition bakes for a library whose longest action
+/// lasts `longest_action_s`: that action behind the longest connective action
+/// (connective_frame_bound).  A character's buffers are reserved for it.
+int synthesizer_frame_bound(double longest_action_s);
+
 /// Per-character synthesizer state (sized once; see the header comment).
 struct SynthesizerState {
   SynthesizerState(const Model& model, double longest_action_s);
@@ -106,9 +112,13 @@ struct SynthesizerState {
   long transitions = 0;
 };
 
-/// Scratch for one character (sized once).
+/// Scratch for one character (sized once, for the library's longest action as the state).
+/// With it, a transition, a connection and a recovery allocate nothing (the connective action
+/// goes into connective_clip or a slot of `generated`, the target motion into the state's
+/// spare buffer, each built with `build`) — unless an action longer than `longest_action_s`
+/// comes (an upload after the spawn): its first transition then grows the buffers once.
 struct SynthesizerWorkspace {
-  explicit SynthesizerWorkspace(const Model& model);
+  explicit SynthesizerWorkspace(const Model& model, double longest_action_s = 0.0);
   BlendWorkspace blend;
   ConnectiveWorkspace connective;
   ClipSample sample;
@@ -117,6 +127,8 @@ struct SynthesizerWorkspace {
   ConnectiveInput connective_input;
   Clip connective_clip;
   ConnectiveResult last_connective;  // of the last connection or recovery
+  ClipBuildScratch build;            // the target motions (synthesizer_frame_bound)
+  GeneratedActions generated;        // recoveries here, protective steps (reaction_step.hpp)
 };
 
 /// The motion the tracking controller follows now.

@@ -26,7 +26,7 @@ void push(std::vector<CharacterEvent>& events, EventKind kind, CharacterId id, T
 
 CharacterSynth::CharacterSynth(const Model& model, std::shared_ptr<const synth::Action> first,
                                double longest)
-    : state(model, longest), ws(model) {
+    : state(model, longest), ws(model, longest) {
   options.hold_horizon = kSynthHoldHorizon;
   double m = 0.0;
   synth::start_synthesizer(model, state, ws, std::move(first), m, options);
