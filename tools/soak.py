@@ -61,6 +61,37 @@ def proc_status(pid: int) -> tuple[float, int, int]:
     return rss_kb / 1024.0, len(os.listdir(f"/proc/{pid}/fd")), threads
 
 
+ARENA_HEAP_BYTES = 64 << 20  # glibc's HEAP_MAX_SIZE on 64-bit: a thread arena's heap is one aligned mapping
+
+
+def memory_regions(pid: int) -> dict:
+    """Resident memory of process `pid` by kind of mapping (/proc/PID/smaps), MB: `heap` (the
+    main arena, [heap]), `arenas` (glibc's thread arenas: anonymous mappings that start on a
+    64 MiB boundary, each arena's heap being one such reservation) with `arena_count`, `anon` (every
+    other anonymous mapping: chunks above the mmap threshold, thread stacks, gRPC's own) and
+    `file` (the binary and libraries)."""
+    out = {"heap": 0.0, "arenas": 0.0, "arena_count": 0, "anon": 0.0, "file": 0.0}
+    kind = None
+    with open(f"/proc/{pid}/smaps") as f:
+        for line in f:
+            head = line.split()
+            if "-" in head[0] and len(head) >= 5 and not head[0].endswith(":"):
+                start = int(head[0].split("-")[0], 16)
+                name = head[5] if len(head) > 5 else ""
+                if name == "[heap]":
+                    kind = "heap"
+                elif name.startswith("/"):
+                    kind = "file"
+                elif not name and start % ARENA_HEAP_BYTES == 0 and head[1].startswith("rw"):
+                    kind = "arenas"
+                    out["arena_count"] += 1
+                else:
+                    kind = "anon"
+            elif head[0] == "Rss:" and kind:
+                out[kind] += int(head[1]) / 1024.0
+    return {k: round(v, 2) if isinstance(v, float) else v for k, v in out.items()}
+
+
 def fit_slope(xs, ys) -> float:
     """Least-squares slope of ys over xs."""
     n = len(xs)
@@ -230,6 +261,7 @@ def run_soak(
                 continue
             next_sample += sample_s
             rss, fds, nthreads = proc_status(pid)
+            regions = memory_regions(pid)
             stats = client.get_stats(world)
             w = stats.worlds[0]
             s = {
@@ -247,6 +279,7 @@ def run_soak(
                 "frames_sent": w.frames_sent,
                 "frames_dropped": w.frames_dropped,
                 "commands": counts["commands"],
+                "rss_regions_mb": regions,
             }
             samples.append(s)
             print(json.dumps(s), flush=True)
@@ -298,6 +331,15 @@ def run_soak(
         ],
         "tick_p50_ms_median": median(sorted(s["p50_ms"] for s in steady_samples)),
         "fds_after_warmup": [min(fds), max(fds)],
+        # Where the resident memory is (memory_regions): at the end of the warm-up and at the end.
+        "rss_regions_mb_after_warmup": [
+            steady_samples[0]["rss_regions_mb"],
+            steady_samples[-1]["rss_regions_mb"],
+        ],
+        "rss_slope_mb_per_hour_by_region": {
+            k: round(fit_slope(xs, [s["rss_regions_mb"][k] for s in steady_samples]), 3)
+            for k in ("heap", "arenas", "anon", "file")
+        },
         "threads_after_warmup": [
             min(s["threads"] for s in steady_samples),
             max(s["threads"] for s in steady_samples),
@@ -348,7 +390,7 @@ def main(argv=None) -> int:
         ap.error("--minutes > 0, --characters >= 1, --subscribers >= 2")
     n = str(args.characters + 16)
     flags = ["--max-characters", n, "--max-session-characters", n, "--max-subscribers", str(args.subscribers + 8),
-             "--max-request-rate", "100000", "--max-request-burst", "100000", "--log-level", "warn"]  # fmt: skip
+             "--max-request-rate", "100000", "--max-request-burst", "100000", "--log-level", "info"]  # fmt: skip
     if args.threads:
         flags += ["--threads", str(args.threads)]
     out = pathlib.Path(args.out)
@@ -357,6 +399,12 @@ def main(argv=None) -> int:
         report = run_soak(server.address, server.proc.pid, args.minutes, args.characters, args.subscribers,
                           args.skirts, args.command_rate, min(args.sample, args.minutes * 60 / 6), args.seed,
                           out, args.churn)  # fmt: skip
+    # The allocator's trims (server/app/allocator_policy.cpp logs a summary every 10 minutes and
+    # at the end): how long malloc_trim held the arenas.
+    trims = [line for line in (out / "server.log").read_text().splitlines() if "event=malloc_trim" in line]
+    if trims:
+        report["malloc_trim_last_summary"] = trims[-1].split("event=malloc_trim", 1)[1].strip()
+        (out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps({k: v for k, v in report.items() if k != "command_errors"}, indent=1))
     print(f"wrote {out}/report.json and {out}/samples.jsonl")
     return 0 if report["ok"] else 1

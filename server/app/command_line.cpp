@@ -75,6 +75,9 @@ const char* usage() {
          "  --data-dir DIR              models/, actions/, clips/ (default: the repository's "
          "data/)\n"
          "  --log-level LEVEL           debug, info, warn or error (default info)\n"
+         "  --malloc-arenas N           glibc malloc arenas (default 2; 0: glibc's own limit)\n"
+         "  --malloc-trim-seconds S     return free heap pages to the kernel every S s\n"
+         "                              (malloc_trim; default 10; 0: never)\n"
          "  --record FILE               write every command the worlds apply, with its tick, to\n"
          "                              FILE (`kinedyn replay FILE --out DIR` re-runs it)\n";
 }
@@ -119,6 +122,10 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       o.max_sessions = static_cast<int>(integer(flag, v, 1, 10000000));
     } else if (flag == "--max-sessions-per-client") {
       o.max_sessions_per_client = static_cast<int>(integer(flag, v, 1, 10000000));
+    } else if (flag == "--malloc-arenas") {
+      cl.allocator.arenas = static_cast<int>(integer(flag, v, 0, 1024));
+    } else if (flag == "--malloc-trim-seconds") {
+      cl.allocator.trim_seconds = number(flag, v, 0.0, 86400.0);
     } else if (flag == "--session-idle-seconds") {
       o.session_idle_seconds = number(flag, v, 0.0, 1e9);
     } else if (flag == "--subscriber-queue") {

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "app/allocator_policy.hpp"
 #include "net/log.hpp"
 #include "net/server_options.hpp"
 
@@ -12,6 +13,7 @@ namespace kinedyn::app {
 struct CommandLine {
   net::ServerOptions options;
   net::LogLevel log_level = net::LogLevel::Info;
+  AllocatorOptions allocator;
   bool help = false;
 };
 

@@ -19,7 +19,6 @@
 using namespace kinedyn;
 
 int main(int argc, char** argv) {
-  app::configure_allocator();  // before any thread allocates
   // Block the stop signals in every thread (gRPC's and the world's inherit this mask); the main
   // thread waits for them with sigwait, so shutdown runs in ordinary code, not a handler.
   sigset_t stop_signals;
@@ -40,8 +39,10 @@ int main(int argc, char** argv) {
     std::fputs(app::usage(), stdout);
     return 0;
   }
+  app::configure_allocator(cl.allocator);  // before any thread starts
   if (cl.options.data_dir.empty()) cl.options.data_dir = data_dir();
   net::set_log_level(cl.log_level);
+  app::AllocatorTrimmer trimmer(cl.allocator);  // off the tick thread, until exit
 
   net::AnimationServer server(cl.options);
   try {
