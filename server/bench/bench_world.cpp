@@ -12,7 +12,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <random>
 #include <thread>
 
 #include "core/common/data_dir.hpp"
@@ -216,6 +218,144 @@ BENCHMARK(BM_WorldTickFallen)
     ->Args({1000, 0, 0})
     ->Args({1000, 100, 0})
     ->Args({1000, 250, 250})
+    ->Iterations(30)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The load test's world without the network (docs/loadtest.md; clients/python/kinedyn/
+// loadtest.py): n characters on a 2 m grid with random headings, the first `skirts` in a skirt,
+// each with the server's synthesizer and reaction generator, and the load test's commands at
+// 0.5 per character per second, each half a random action of the model's library (random
+// transition and timing) and half a horizontal impulse of 5–40 N·s on a random upper-body
+// segment.  After 5 s of that load (150 ticks: the crowd's mix of standing, falling, lying and
+// standing-up figures has settled, see the counters) the next 30 ticks are measured, their
+// commands still coming.  Deterministic (a fixed seed; commands are drawn on the tick thread
+// between ticks): the same ticks every run, so callgrind counts compare builds.  Counters:
+// the share of figure-ticks standing (on their feet), falling (fallen, a free body, its fall
+// action still playing), down (its fall over, lying as a free body until it has come to rest or
+// for ReactionSettings::rest_timeout) and standing_up (the stand-up in the lying regime).
+class LoadCommands {
+ public:
+  LoadCommands(const Model& model, std::shared_ptr<const synth::ActionLibrary> lib, int n)
+      : lib_(std::move(lib)), n_(n), rng_(1) {
+    for (const auto& e : lib_->entries())
+      if (e.fits && e.action) actions_.push_back(e.name);
+    for (const char* s : {"chest", "abdomen", "pelvis", "head", "r_upper_arm", "l_upper_arm"})
+      segments_.push_back(model.find_segment(s));
+  }
+
+  // One tick's share of the commands, queued for the next tick.
+  void submit(World& w) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int i = 0; i < n_; ++i) {
+      if (u(rng_) >= kRate / 30.0) continue;
+      if (u(rng_) < 0.5) {
+        ActionRequestCommand c;
+        c.character = i + 1;
+        c.request.action = actions_[rng_() % actions_.size()];
+        c.request.resolved = lib_->find(c.request.action);
+        c.request.transition = u(rng_) < 0.5 ? Transition::Blend : Transition::Connect;
+        c.request.timing = u(rng_) < 0.5 ? Timing::AfterCurrent : Timing::Immediate;
+        w.submit(std::move(c));
+      } else {
+        const double mag = 5.0 + 35.0 * u(rng_), ang = 2.0 * M_PI * u(rng_);
+        ImpulseCommand p;
+        p.character = i + 1;
+        p.impulse.segment = segments_[rng_() % segments_.size()];
+        p.impulse.impulse = Vec3(mag * std::cos(ang), 0.0, mag * std::sin(ang));
+        w.submit(p);
+      }
+    }
+  }
+
+ private:
+  static constexpr double kRate = 0.5;  // commands per character per second
+  std::shared_ptr<const synth::ActionLibrary> lib_;
+  std::vector<std::string> actions_;
+  std::vector<int> segments_;
+  int n_;
+  std::mt19937_64 rng_;
+};
+
+// Figure-ticks in each phase of a fall (see BM_WorldTickLoad).
+struct FallCensus {
+  double standing = 0, falling = 0, down = 0, standing_up = 0;
+  void add(const World& w) {
+    for (const auto& c : w.characters()) {
+      if (!c->sim.fell)
+        standing += 1;
+      else if (c->sim.lying)
+        standing_up += 1;
+      else if (c->reactions && c->reactions->progress.fall_phase == FallPhase::Down)
+        down += 1;
+      else
+        falling += 1;
+    }
+  }
+  void report(benchmark::State& st) const {
+    const double all = standing + falling + down + standing_up;
+    if (all <= 0) return;
+    st.counters["standing"] = standing / all;
+    st.counters["falling"] = falling / all;
+    st.counters["down"] = down / all;
+    st.counters["standing_up"] = standing_up / all;
+  }
+};
+
+void BM_WorldTickLoad(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const int skirts = static_cast<int>(st.range(1));
+  ThreadPool pool(fallen_threads());
+  WorldSettings s;  // the server's: idle characters rest
+  s.max_characters = n;
+  World w(1, "load", s, &pool);
+  const auto lib = actions().for_model(humanoid())->current();
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> heading(-M_PI, M_PI);
+  for (int i = 0; i < n; ++i) {
+    const Vec3 at(2.0 * (i % side), 0.0, 2.0 * (i / side));
+    SpawnResult r =
+        build_character(factory(), i + 1, humanoid(), at, heading(rng), i < skirts ? "skirt" : "");
+    if (!r.character) std::abort();
+    r.character->synth =
+        std::make_unique<CharacterSynth>(*humanoid(), lib->find("still"), lib->longest_action());
+    w.submit(SpawnCommand{std::move(r.character)});
+  }
+  w.tick(nullptr);
+  LoadCommands commands(*humanoid(), lib, n);
+  for (int i = 0; i < 150; ++i) {
+    commands.submit(w);
+    w.tick(nullptr);
+  }
+  std::vector<double> ms;
+  PhaseTotals phases;
+  FallCensus census;
+  for (auto _ : st) {
+    commands.submit(w);
+    const auto t0 = std::chrono::steady_clock::now();
+    measured_tick(w);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    st.SetIterationTime(sec);
+    ms.push_back(1e3 * sec);
+    phases.add(w.last_phases());
+    census.add(w);
+  }
+  phases.report(st);
+  census.report(st);
+  st.counters["characters"] = n;
+  st.counters["skirts"] = w.garment_count();
+  st.counters["threads"] = pool.size();
+  st.counters["p50_ms"] = percentile(ms, 0.50);
+  st.counters["p99_ms"] = percentile(ms, 0.99);
+  st.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
+}
+BENCHMARK(BM_WorldTickLoad)
+    ->ArgNames({"characters", "skirts"})
+    ->Args({100, 25})
+    ->Args({250, 62})
+    ->Args({500, 125})
+    ->Args({1000, 250})
     ->Iterations(30)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
