@@ -277,19 +277,29 @@ class LoadCommands {
   std::mt19937_64 rng_;
 };
 
-// Figure-ticks in each phase of a fall (see BM_WorldTickLoad).
+// Figure-ticks in each phase of a fall (see BM_WorldTickLoad), and how still the figures lying
+// down are: their mean pelvis speed and rate, and the share of their ticks that meet the
+// reaction generator's rest thresholds (ReactionSettings rest_speed and rest_rate, on the pelvis
+// alone): what a figure would need to be put to sleep as physics engines do.
 struct FallCensus {
   double standing = 0, falling = 0, down = 0, standing_up = 0;
+  double down_speed = 0, down_rate = 0, down_still = 0;
   void add(const World& w) {
     for (const auto& c : w.characters()) {
-      if (!c->sim.fell)
+      if (!c->sim.fell) {
         standing += 1;
-      else if (c->sim.lying)
+      } else if (c->sim.lying) {
         standing_up += 1;
-      else if (c->reactions && c->reactions->progress.fall_phase == FallPhase::Down)
+      } else if (c->reactions && c->reactions->progress.fall_phase == FallPhase::Down) {
         down += 1;
-      else
+        const double v = glm::length(c->sim.body.root_linear_velocity);
+        const double r = glm::length(c->sim.body.root_angular_velocity);
+        down_speed += v, down_rate += r;
+        const ReactionSettings& rs = c->reactions->settings;
+        down_still += v < rs.rest_speed && r < rs.rest_rate;
+      } else {
         falling += 1;
+      }
     }
   }
   void report(benchmark::State& st) const {
@@ -299,6 +309,10 @@ struct FallCensus {
     st.counters["falling"] = falling / all;
     st.counters["down"] = down / all;
     st.counters["standing_up"] = standing_up / all;
+    if (down <= 0) return;
+    st.counters["down_speed"] = down_speed / down;  // m/s
+    st.counters["down_rate"] = down_rate / down;    // rad/s
+    st.counters["down_still"] = down_still / down;
   }
 };
 
