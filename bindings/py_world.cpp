@@ -352,12 +352,16 @@ py::dict motion(const Character& c) {
 void bind_world(py::module_& m) {
   py::class_<PyWorld>(m, "World", "A world of characters stepped in-process, as the server does")
       .def(py::init([](double dt, int threads, const std::string& data_dir, int max_characters,
-                       double half_extent) {
+                       double half_extent, double struck_impedance, double strike_impedance,
+                       bool reaction_forces) {
              WorldSettings s;
              if (!(dt > 0.0) || !is_finite(dt)) throw Error("dt: must be finite and > 0");
              s.tick_hz = 1.0 / dt;
              s.max_characters = max_characters;
              s.half_extent = half_extent;
+             s.collision.impact.joint_impedance = struck_impedance;
+             s.collision.impact.strike_impedance = strike_impedance;
+             s.collision_reaction_forces = reaction_forces;
              std::string dir = data_dir;
              if (dir.empty())  // kinedyn.paths: $KINEDYN_DATA or the repository's data/
                dir = py::str(py::module_::import("kinedyn.paths").attr("DATA_DIR"));
@@ -367,9 +371,15 @@ void bind_world(py::module_& m) {
            }),
            py::arg("dt") = 1.0 / 30.0, py::arg("threads") = 1, py::arg("data_dir") = "",
            py::arg("max_characters") = 1000, py::arg("half_extent") = 64.0,
+           py::arg("struck_impedance") = ImpactSupport{}.joint_impedance,
+           py::arg("strike_impedance") = ImpactSupport{}.strike_impedance,
+           py::arg("reaction_forces") = WorldSettings{}.collision_reaction_forces,
            "dt: the fixed step (s); threads: the pool stepping characters and garments in "
            "parallel (1: the calling thread only); data_dir: models/, actions/, clips/, garments/ "
-           "(default $KINEDYN_DATA or the repository's data/)")
+           "(default $KINEDYN_DATA or the repository's data/); struck_impedance, "
+           "strike_impedance: the collision stage's bracing of a figure struck on its trunk and "
+           "of a striking limb's chain (collision_settings.hpp ImpactSupport); reaction_forces: "
+           "persisting contacts' forces in standing figures' loads (2.3.3)")
       .def_property_readonly("dt", [](const PyWorld& w) { return w.world->settings().dt(); })
       .def_property_readonly("threads",
                              [](const PyWorld& w) { return w.pool ? w.pool->size() : 1; })

@@ -3,6 +3,11 @@ Figures 3.6-3.7: the same punch gives dynamic control only, a protective step or
 depending on where the figures stand) and print the outcome ranges as a Markdown table.
 
     .venv/bin/python tools/fight_sweep.py --from 0.5 --to 1.0 --step 0.02 [--punch punch] [--out DIR]
+        [--strike-impedance S] [--struck-impedance S] [--no-reaction-forces]
+
+The last three vary the collision stage's settings (core.World's keyword arguments; defaults:
+the server's): the bracing of a striking limb's chain, of a figure struck on its trunk, and the
+persisting contacts' reaction forces in the standing figures' loads (docs/reactions.md).
 """
 
 from __future__ import annotations
@@ -37,12 +42,22 @@ def main() -> int:
     p.add_argument("--punch", default="jab")
     p.add_argument("--frames", type=int, default=60)
     p.add_argument("--out", help="also write DIR/sweep.json")
+    p.add_argument("--strike-impedance", type=float, help="ImpactSupport::strike_impedance")
+    p.add_argument("--struck-impedance", type=float, help="ImpactSupport::joint_impedance")
+    p.add_argument("--no-reaction-forces", action="store_true", help="contacts act by impulses alone")
     a = p.parse_args()
+    options = {}
+    if a.strike_impedance is not None:
+        options["strike_impedance"] = a.strike_impedance
+    if a.struck_impedance is not None:
+        options["struck_impedance"] = a.struck_impedance
+    if a.no_reaction_forces:
+        options["reaction_forces"] = False
     rows, table = [], []
     n = int(round((a.hi - a.lo) / a.step)) + 1
     for i in range(n):
         d = round(a.lo + i * a.step, 4)
-        _, run = run_fight(d, a.punch, a.frames)
+        _, run = run_fight(d, a.punch, a.frames, world_options=options)
         m = fight_metrics(run, d, a.punch)
         rows.append((d, m["outcome"]))
         table.append(

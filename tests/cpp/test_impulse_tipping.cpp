@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/common/error.hpp"
 #include "core/sim/impulse_response.hpp"
 #include "core/sim/impulse_tipping.hpp"
+#include "core/sim/point_jacobian.hpp"
 #include "test_collision_scenes.hpp"
 
 using namespace kinedyn;
@@ -146,4 +148,71 @@ TEST(ImpulseTipping, NegativeOrNonFiniteImpedanceIsAClearError) {
   ImpactSupport bad;
   bad.duration = -0.1;
   EXPECT_THROW(bad.validate(), Error);
+}
+
+namespace {
+
+// The effective mass of a standing figure (feet held) at a point of a segment along a
+// direction: 1 / (n · J M⁻¹ Jᵀ n), the mass a colliding body meets there.
+double effective_mass(const Model& m, const BodyState& s, int segment, const Vec3& point,
+                      const Vec3& n, const Bracing& b, InverseInertia& inv) {
+  EXPECT_TRUE(prepare_inverse_inertia(m, s, nullptr, both_feet(m), inv, b));
+  point_jacobian(m, inv.dynamics.kin, segment, point, inv.jacobian);
+  const Eigen::Vector3d d(n.x, n.y, n.z);
+  Eigen::MatrixXd Jt = inv.jacobian.transpose() * d;
+  Eigen::MatrixXd out(Jt.rows(), 1);
+  apply_inverse_inertia(inv, Jt, out);
+  return 1.0 / (d.transpose() * inv.jacobian * out)(0, 0);
+}
+
+}  // namespace
+
+TEST(ImpulseTipping, ABracedStrikingArmHitsWithTheArmAndTrunkBehindTheFist) {
+  const Model& m = test::humanoid();
+  InverseInertia inv(m);
+  test::SceneFigure f(m);
+  // The jab on its way out: the right upper arm raised forward, the elbow still bent (the
+  // fist's path is across the forearm, not along a straight arm).
+  f.state.q[m.find_dof("r_shoulder_x")] = -60.0 * M_PI / 180.0;
+  f.state.q[m.find_dof("r_elbow_x")] = -60.0 * M_PI / 180.0;
+  f.update();
+  const int hand = m.find_segment("r_hand");
+  const Vec3 fist = f.kin.origin[hand] + f.kin.rotation[hand] * Vec3(0.0, -0.05, 0.0);
+  const Vec3 forward(0.0, 0.0, 1.0);
+  const double s_values[] = {0.0, 1.0, 8.0, 1e4};
+  double mass[4];
+  for (int k = 0; k < 4; ++k) {
+    Bracing b;
+    b.chain = s_values[k];
+    b.chain_segment = hand;
+    mass[k] = effective_mass(m, f.state, hand, fist, forward, b, inv);
+  }
+  // Free joints: little more than the hand (measured 1.49 kg, the hand 0.47 kg); braced, the
+  // forearm, upper arm and trunk join in (4.0 kg at s_chain 1, 7.7 kg at 8); near-rigid, the arm
+  // and trunk hit as one body pivoting on the free legs (10.3 kg).
+  const double hand_mass = m.segments[hand].body.mass;
+  EXPECT_LT(mass[0], 4.0 * hand_mass);
+  EXPECT_GT(mass[2], 4.0 * mass[0]);
+  EXPECT_GT(mass[1], mass[0]);
+  EXPECT_GT(mass[2], mass[1]);
+  EXPECT_GT(mass[3], mass[2]);
+  // Bracing the chain only (legs free) stays below bracing every joint.
+  Bracing all;
+  all.joints = 1e4;
+  EXPECT_LT(mass[3], effective_mass(m, f.state, hand, fist, forward, all, inv));
+}
+
+TEST(ImpulseTipping, BadBracingIsAClearError) {
+  const Model& m = test::humanoid();
+  InverseInertia inv(m);
+  const BodyState s = BodyState::standing(m);
+  Bracing b;
+  b.chain = 1.0;
+  b.chain_segment = m.segment_count();
+  EXPECT_THROW(prepare_inverse_inertia(m, s, nullptr, both_feet(m), inv, b), Error);
+  b.chain_segment = 1;
+  b.chain = -1.0;
+  EXPECT_THROW(prepare_inverse_inertia(m, s, nullptr, both_feet(m), inv, b), Error);
+  b.chain = std::nan("");
+  EXPECT_THROW(prepare_inverse_inertia(m, s, nullptr, both_feet(m), inv, b), Error);
 }

@@ -8,6 +8,8 @@
 
 #include "core/world/character_factory.hpp"
 #include "core/world/character_step.hpp"
+#include "core/world/action_libraries.hpp"
+#include "core/world/character_synth.hpp"
 #include "core/world/world.hpp"
 #include "test_helpers.hpp"
 
@@ -260,6 +262,56 @@ TEST(World, CharacterThrownAgainstAnotherCollides) {
   // decided by contact and support switches that a last-bit change in the joint angles' sines
   // can flip.
   EXPECT_GT(farthest_b, 0.71);
+}
+
+TEST(World, PersistingContactsPushOnBothFiguresAsOppositeReactionForces) {
+  // 2.3.3: figures that stay in contact push on each other with a reaction force, "considered
+  // in the inverse dynamics": while the jab's fist and forearm stay on the other's chest and arm
+  // both standing figures carry equal and opposite forces in their loads (turned back into the
+  // world), each the persisting contacts' impulse over the tick; with the setting off, none.
+  ActionLibraries libraries(test::source_path("data"));
+  for (const bool on : {true, false}) {
+    WorldSettings settings;
+    settings.collision_reaction_forces = on;
+    World w(1, "arena", settings, nullptr);
+    // Both with a motion synthesizer in the still posture, as the server spawns them.
+    const auto lib = libraries.for_model(shared_humanoid())->current();
+    for (const CharacterId id : {CharacterId{1}, CharacterId{2}}) {
+      SpawnCommand s = id == 1 ? spawn(1, Vec3(0.0))                    // faces +Z
+                               : spawn(2, Vec3(0.0, 0.0, 0.5), M_PI);  // faces it
+      s.character->synth = std::make_unique<CharacterSynth>(*shared_humanoid(), lib->find("still"),
+                                                             lib->longest_action());
+      w.submit(std::move(s));
+    }
+    w.tick(nullptr);
+    std::string problem;
+    ActionRequest jab{"jab", Transition::Blend, Timing::Immediate};
+    jab.resolved = libraries.resolve(shared_humanoid(), "jab", problem);
+    ASSERT_NE(jab.resolved, nullptr) << problem;
+    w.submit(ActionRequestCommand{2, jab});
+    int ticks_with_forces = 0;
+    for (int i = 0; i < 60; ++i) {
+      w.tick(nullptr);
+      const Character& a = *w.characters()[0];
+      const Character& b = *w.characters()[1];
+      if (a.sim.loads.forces.empty() && b.sim.loads.forces.empty()) continue;
+      ++ticks_with_forces;
+      Vec3 fa(0.0), fb(0.0);
+      for (const ExternalForce& f : a.sim.loads.forces) fa += a.placement.vector_to_world(f.force);
+      for (const ExternalForce& f : b.sim.loads.forces) fb += b.placement.vector_to_world(f.force);
+      EXPECT_LT(glm::length(fa + fb), 1e-9 * (1.0 + glm::length(fa))) << "tick " << w.frame_tick();
+      // Each persisting contact that carried an impulse P this tick acts as P / dt.
+      Vec3 pushed(0.0);
+      for (const Contact& k : w.collisions().contacts())
+        if (k.figure_b != kGround && k.persisting) pushed += k.impulse;
+      EXPECT_LT(glm::length(fa * settings.dt() - pushed), 1e-9 * (1.0 + glm::length(pushed)))
+          << "tick " << w.frame_tick();
+    }
+    if (on)
+      EXPECT_GT(ticks_with_forces, 0);
+    else
+      EXPECT_EQ(ticks_with_forces, 0);
+  }
 }
 
 TEST(World, SkirtIsSimulatedAndMovesWithItsCharacter) {

@@ -40,7 +40,7 @@ def fight_figures(distance: float, punch: str) -> list:
     ]
 
 
-def run_fight(distance=0.7, punch="jab", frames=90):
+def run_fight(distance=0.7, punch="jab", frames=90, world_options=None):
     from kinedyn import core
 
     if not math.isfinite(distance) or distance <= 0:
@@ -48,7 +48,7 @@ def run_fight(distance=0.7, punch="jab", frames=90):
     if frames < 1:
         raise CliError(f"--frames must be >= 1 (got {frames})")
     model = core.Model.load(str(DEFAULT_MODEL))
-    run = run_world_scene(fight_figures(distance, punch), frames)
+    run = run_world_scene(fight_figures(distance, punch), frames, world_options=world_options)
     return model, run
 
 

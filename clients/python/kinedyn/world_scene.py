@@ -91,10 +91,14 @@ def support_margin(point, polygon) -> float:
     return margin
 
 
-def run_world_scene(figures: list, frames: int, model: str = "humanoid", threads: int = 1) -> dict:
+def run_world_scene(
+    figures: list, frames: int, model: str = "humanoid", threads: int = 1, world_options: dict | None = None
+) -> dict:
+    """`world_options`: keyword arguments of core.World (e.g. strike_impedance, struck_impedance,
+    reaction_forces: the collision stage's settings an experiment varies)."""
     from kinedyn import core
 
-    w = core.World(threads=threads)
+    w = core.World(threads=threads, **(world_options or {}))
     ids = []
     for f in figures:
         ids.append(

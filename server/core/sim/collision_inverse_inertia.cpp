@@ -71,10 +71,17 @@ Vec3 support_point_of(const Model& model, const Kinematics& kin, int segment) {
 namespace {
 
 void check_inputs(const Model& model, const SupportingSegments& support, const InverseInertia& ws,
-                  double joint_impedance) {
-  if (!(joint_impedance >= 0.0) || !std::isfinite(joint_impedance))
-    throw Error("inverse inertia: joint_impedance " + std::to_string(joint_impedance) +
+                  const Bracing& bracing) {
+  if (!(bracing.joints >= 0.0) || !std::isfinite(bracing.joints))
+    throw Error("inverse inertia: joint_impedance " + std::to_string(bracing.joints) +
                 " must be finite and >= 0");
+  if (!(bracing.chain >= 0.0) || !std::isfinite(bracing.chain))
+    throw Error("inverse inertia: chain impedance " + std::to_string(bracing.chain) +
+                " must be finite and >= 0");
+  if (bracing.chain_segment < -1 || bracing.chain_segment >= model.segment_count())
+    throw Error("inverse inertia: chain segment " + std::to_string(bracing.chain_segment) +
+                " is out of range (the model has " + std::to_string(model.segment_count()) +
+                " segments)");
   if (ws.coordinate_count != kRootDofs + model.dof_count() ||
       ws.dynamics.segment_count != model.segment_count())
     throw Error("inverse inertia workspace was built for a model with " +
@@ -87,12 +94,21 @@ void check_inputs(const Model& model, const SupportingSegments& support, const I
 // the state's forward kinematics.
 bool factorize_and_constrain(const Model& model, const Kinematics& kin,
                              const SupportingSegments& support, InverseInertia& ws,
-                             double joint_impedance) {
+                             const Bracing& bracing) {
   const Eigen::MatrixXd& H = ws.dynamics.H;
   bool positive = false;
-  if (joint_impedance > 0.0) {
+  const bool chain = bracing.chain > 0.0 && bracing.chain_segment > 0;
+  if (bracing.joints > 0.0 || chain) {
     ws.impeded = H;
-    for (int j = kRootDofs; j < ws.coordinate_count; ++j) ws.impeded(j, j) *= 1.0 + joint_impedance;
+    for (int j = kRootDofs; j < ws.coordinate_count; ++j) ws.impeded(j, j) *= 1.0 + bracing.joints;
+    // The chain's joints: each segment's own joint, up to (not including) the root.
+    if (chain)
+      for (int s = bracing.chain_segment; s > 0; s = model.segments[s].parent) {
+        const Segment& seg = model.segments[s];
+        for (int d = seg.first_dof; d < seg.first_dof + seg.dof_count; ++d)
+          ws.impeded(kRootDofs + d, kRootDofs + d) =
+              H(kRootDofs + d, kRootDofs + d) * (1.0 + bracing.joints + bracing.chain);
+      }
     positive = ws.factor.factorize(ws.impeded);
   } else {
     positive = ws.factor.factorize(H);
@@ -143,16 +159,24 @@ bool factorize_and_constrain(const Model& model, const Kinematics& kin,
 bool prepare_inverse_inertia(const Model& model, const BodyState& state, const BodyLoads* loads,
                              const SupportingSegments& support, InverseInertia& ws,
                              double joint_impedance) {
-  check_inputs(model, support, ws, joint_impedance);
+  Bracing b;
+  b.joints = joint_impedance;
+  return prepare_inverse_inertia(model, state, loads, support, ws, b);
+}
+
+bool prepare_inverse_inertia(const Model& model, const BodyState& state, const BodyLoads* loads,
+                             const SupportingSegments& support, InverseInertia& ws,
+                             const Bracing& bracing) {
+  check_inputs(model, support, ws, bracing);
   ws.ready = false;
   mass_matrix(model, state, loads, Base::Floating, ws.dynamics);
-  return factorize_and_constrain(model, ws.dynamics.kin, support, ws, joint_impedance);
+  return factorize_and_constrain(model, ws.dynamics.kin, support, ws, bracing);
 }
 
 bool prepare_inverse_inertia_given_mass_matrix(const Model& model, const Kinematics& kin,
                                                const SupportingSegments& support,
-                                               InverseInertia& ws, double joint_impedance) {
-  check_inputs(model, support, ws, joint_impedance);
+                                               InverseInertia& ws, const Bracing& bracing) {
+  check_inputs(model, support, ws, bracing);
   ws.ready = false;
   if (ws.dynamics.H.rows() != ws.coordinate_count || ws.dynamics.H.cols() != ws.coordinate_count)
     throw Error("inverse inertia: the given mass matrix is " +
@@ -160,7 +184,7 @@ bool prepare_inverse_inertia_given_mass_matrix(const Model& model, const Kinemat
                 ", expected " + std::to_string(ws.coordinate_count) + " square");
   if (static_cast<int>(kin.origin.size()) != model.segment_count())
     throw Error("inverse inertia: kinematics do not fit model '" + model.name + "'");
-  return factorize_and_constrain(model, kin, support, ws, joint_impedance);
+  return factorize_and_constrain(model, kin, support, ws, bracing);
 }
 
 void apply_inverse_inertia(InverseInertia& ws, const Eigen::Ref<const Eigen::MatrixXd>& F,

@@ -89,6 +89,17 @@ struct InverseInertia {
   Eigen::MatrixXd impeded;                         // H with the joints' impedance, (6 + n)²
 };
 
+/// Muscle tension at an impact (the joint impedance of prepare_inverse_inertia).  `joints`: every
+/// joint resists with −s H_jj Δθ̇_j.  `chain`: the joints from `chain_segment` up to the root
+/// (the joints that hold that segment to the trunk and the trunk to the pelvis) resist with
+/// s_chain more: a striking limb braced at impact, whose effective mass at the fist is then
+/// the arm's and the trunk's, not the hand's alone, while the legs stay free.
+struct Bracing {
+  double joints = 0.0;     // s >= 0, every joint
+  double chain = 0.0;      // s_chain >= 0, the joints of the chain
+  int chain_segment = -1;  // the chain's end segment; -1: no chain
+};
+
 /// Computes H for the state (and loads, may be null), factorizes it and builds the support
 /// constraint.  `joint_impedance` s >= 0: the muscles of a braced figure resist an impact, each
 /// joint with an impulsive torque −s H_jj Δθ̇_j (internal, so momentum is unchanged), i.e. the
@@ -99,6 +110,11 @@ struct InverseInertia {
 bool prepare_inverse_inertia(const Model& model, const BodyState& state, const BodyLoads* loads,
                              const SupportingSegments& support, InverseInertia& ws,
                              double joint_impedance = 0.0);
+/// The same with a braced chain (Bracing); kinedyn::Error also for a chain segment out of range
+/// or a negative / non-finite impedance.
+bool prepare_inverse_inertia(const Model& model, const BodyState& state, const BodyLoads* loads,
+                             const SupportingSegments& support, InverseInertia& ws,
+                             const Bracing& bracing);
 
 /// prepare_inverse_inertia for a state whose H the caller has already put in ws.dynamics.H (the
 /// simulator's, turned into the world: mass_matrix_rotation.hpp; with the same loads), `kin`
@@ -106,7 +122,7 @@ bool prepare_inverse_inertia(const Model& model, const BodyState& state, const B
 /// of the state: apply_inverse_inertia and support_impulses may follow, not tip_from_impulse.
 bool prepare_inverse_inertia_given_mass_matrix(const Model& model, const Kinematics& kin,
                                                const SupportingSegments& support,
-                                               InverseInertia& ws, double joint_impedance = 0.0);
+                                               InverseInertia& ws, const Bracing& bracing = {});
 
 /// out = M⁻¹ F, F with (6 + n) rows and at most 6 columns (a generalized impulse, or Jᵀ).
 void apply_inverse_inertia(InverseInertia& ws, const Eigen::Ref<const Eigen::MatrixXd>& F,

@@ -226,7 +226,7 @@ void CollisionPipeline::build_figure_rows(std::span<const CollisionFigure> figur
   const Model& m = *f.model;
   const int nv = kRootDofs + m.dof_count();
   generalized_velocity(*f.state, velocities_[i]);
-  const double brace = bracing(figures, i);
+  const Bracing brace = bracing(figures, i);
   const bool ok =
       f.inertia_has_mass_matrix && &inv == f.inertia && f.support.count == 0
           ? prepare_inverse_inertia_given_mass_matrix(m, *f.kinematics, f.support, inv, brace)
@@ -324,19 +324,30 @@ bool trunk_segment(const Model& m, int s) {
 
 }  // namespace
 
-double CollisionPipeline::bracing(std::span<const CollisionFigure> figures, int i) const {
+Bracing CollisionPipeline::bracing(std::span<const CollisionFigure> figures, int i) const {
   // A figure struck on its trunk by another braces (its joints resist the impact,
-  // prepare_inverse_inertia): the push moves the whole body, not the chest alone.  The
-  // striking limb does not: braced to the ground it would hit with the whole body's mass
-  // (a punch's effective mass is its arm's, a few kg).
+  // prepare_inverse_inertia): the push moves the whole body, not the chest alone.  A figure
+  // striking another's trunk with a limb braces that limb's chain (the muscle tension of a
+  // punch or a kick): the fist hits with the arm and the trunk behind it, not with the hand
+  // alone on free joints.  Its legs stay free: braced to the ground it would hit with the
+  // whole body's mass.
   const Model& m = *figures[i].model;
+  Bracing b;
   for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
     const Contact& c = contacts_[contact_index_[u]];
     if (c.figure_b == kGround) continue;
-    if (trunk_segment(m, c.figure_a == i ? c.segment_a : c.segment_b))
-      return settings_.impact.joint_impedance;
+    const bool side_a = c.figure_a == i;
+    const int own = side_a ? c.segment_a : c.segment_b;
+    const int other = side_a ? c.figure_b : c.figure_a;
+    const int other_segment = side_a ? c.segment_b : c.segment_a;
+    if (trunk_segment(m, own)) {
+      b.joints = settings_.impact.joint_impedance;
+    } else if (b.chain_segment < 0 && trunk_segment(*figures[other].model, other_segment)) {
+      b.chain = settings_.impact.strike_impedance;
+      b.chain_segment = own;
+    }
   }
-  return 0.0;
+  return b;
 }
 
 void CollisionPipeline::tip_struck_figures(std::span<const CollisionFigure> figures) {

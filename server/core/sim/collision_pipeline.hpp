@@ -105,7 +105,7 @@ class CollisionPipeline {
   void solve(ParallelRunner* runner);
   int island_of(int figure);
   void tip_struck_figures(std::span<const CollisionFigure> figures);
-  double bracing(std::span<const CollisionFigure> figures, int figure) const;
+  Bracing bracing(std::span<const CollisionFigure> figures, int figure) const;
 
   CollisionSettings settings_;
   BroadPhase broad_;

@@ -11,7 +11,8 @@
 // would report a force that does not persist.  A figure leaning on another, or lying on the
 // floor, gets each step the force that kept it from sinking in.
 //
-// The force is for the controller's inverse dynamics (BodyLoads::forces, next step): it enters
+// The force is for the controller's inverse dynamics (BodyLoads::forces, next step; the world
+// puts a standing figure's there, World::add_reaction_forces): it enters
 // the torques (eq. 2.8) and the ZMP, which judge the motion; it is not integrated a second time
 // (the impulses already moved the figures), so nothing is counted twice.
 #include <span>

@@ -38,6 +38,7 @@ void ImpactSupport::validate() const {
   check_range("impact.duration", duration, 0.0, 1.0);
   check_range("impact.contact_height", contact_height, 0.0, 0.1);
   check_range("impact.joint_impedance", joint_impedance, 0.0, 1e6);
+  check_range("impact.strike_impedance", strike_impedance, 0.0, 1e6);
 }
 
 void ImpulseLimits::validate() const {

@@ -16,6 +16,10 @@ struct ImpactSupport {
   // with s = 1 a 15 N·s push on the chest moves the pelvis at 0.1 m/s and the balance control
   // does not yet recover from that (test_world's small push falls); see docs/reactions.md.
   double joint_impedance = 0.0;
+  // s_chain, [0, 1e6]: a figure striking another's trunk with a limb braces that limb's joints
+  // and the trunk's up to the pelvis (Bracing::chain), the muscle tension of a punch or a
+  // kick; its legs stay free.  0: the hand alone hits on free joints (≈ 0.35 kg at the fist).
+  double strike_impedance = 0.0;
   void validate() const;
 };
 

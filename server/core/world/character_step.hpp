@@ -13,7 +13,9 @@
 //     pelvis follows the controller's commanded acceleration, the ground takes the rest; the
 //     dynamics only judge it), so a force there would shift the ZMP but never push.  As
 //     impulses, a force changes the momentum by ∫F dt through H⁻¹Jᵀ in every regime, exactly
-//     as a sequence of short pushes, and the controller reacts on the next step;
+//     as a sequence of short pushes, and the controller reacts on the next step.  (sim.loads.
+//     forces holds only the persisting contacts' reaction forces, which the collision stage
+//     has already applied as impulses: World::add_reaction_forces, 2.3.3);
 //  4. the synthesizer (3.4, character_synth.hpp): this tick's action requests in arrival order,
 //     due transitions; then simulate_step along its target motion (tracking, dynamic control,
 //     simulator regimes) from sim.motion_time, the synthesizer's clock.  A character without a

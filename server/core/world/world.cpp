@@ -221,6 +221,7 @@ void World::collide() {
     sync_from_world_state(c);
     wake(c);
   });
+  add_reaction_forces();
   for (const Contact& k : collisions_.contacts()) {
     if (k.figure_b == kGround) continue;
     for (const int side : {k.figure_a, k.figure_b}) {
@@ -249,6 +250,40 @@ void World::collide() {
     e.point = glm::transpose(b.kinematics.rotation[k.segment_b]) *
               (k.point - b.kinematics.origin[k.segment_b]);
     emit(b, e);
+  }
+}
+
+void World::add_reaction_forces() {
+  // 2.3.3: "If the figures remain in contact, a reaction force acts between them.  Reaction
+  // forces and other external forces are considered in the inverse dynamics component of the
+  // dynamic controller."  Each standing figure's persisting contacts with other figures (and
+  // the floor's, which a standing figure's capsules rarely touch) enter its BodyLoads as
+  // P / dt (collision_reaction.hpp) for the next step: its stresses and its ZMP see the push
+  // while it lasts, so the struck figure's balance is judged with the fist on its chest and
+  // the striker's comfort and balance control lean into its own punch.  Only standing
+  // figures: a free body integrates its loads' forces (free_body_motion), which would count
+  // the contacts' impulses a second time.  The loads' forces hold nothing else (applied
+  // forces are impulses, character_step.hpp), so they are replaced every tick.
+  if (!settings_.collision_reaction_forces) return;
+  const double dt = settings_.dt();
+  for (int fi = 0; fi < static_cast<int>(figures_.size()); ++fi) {
+    Character& c = *figure_characters_[fi];
+    std::vector<ExternalForce>& forces = c.sim.loads.forces;
+    const bool had = !forces.empty();
+    forces.clear();
+    if (figures_[fi].support.count == 0 || c.sim.fell || c.sim.lying) {
+      if (had) wake(c);
+      continue;
+    }
+    const size_t first = forces.size();
+    collisions_.append_reaction_forces(fi, dt, forces);
+    for (size_t k = first; k < forces.size(); ++k) {
+      ExternalForce& f = forces[k];
+      f.point = c.placement.point_to_local(f.point);
+      f.force = c.placement.vector_to_local(f.force);
+      f.moment = c.placement.vector_to_local(f.moment);
+    }
+    if (had || !forces.empty()) wake(c);
   }
 }
 

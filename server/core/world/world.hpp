@@ -104,6 +104,7 @@ class World {
   void emit(Character& c, CharacterEvent e);
   void reserve_collisions(const Model& model);
   void collide();
+  void add_reaction_forces();
   void step_garments();
 
   const WorldId id_;

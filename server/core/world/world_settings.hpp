@@ -32,6 +32,9 @@ struct WorldSettings {
   // The controller and simulator of every character (its dt is the world's, set by the world).
   SimulationSettings simulation = world_simulation_settings();
   CollisionSettings collision;  // the collision stage between characters and with the ground
+  // The persisting contacts' reaction forces enter standing figures' BodyLoads (2.3.3,
+  // World::add_reaction_forces); off: contacts act by their impulses alone.
+  bool collision_reaction_forces = true;
 
   double dt() const { return 1.0 / tick_hz; }
 };
