@@ -1,7 +1,9 @@
-# A punch that produces a fall (dissertation 3.5, eq. 3.9): the same exchange as punch_step,
-# with a hit too strong for any protective step, so blue falls backwards.
+# A punch that produces a fall (dissertation 3.5.2, eq. 3.9): red punches blue in the chest with
+# a hit too strong for any protective step, so blue falls backwards, lies, and gets up.
+# Measured on the in-process World with the impulse 2 ticks early or late (docs/reactions.md,
+# session 8): 140 and 160 N·s fall every time, 120 N·s sometimes steps first.
 name: punch_fall
-duration: 4.0
+duration: 6.0
 characters:
   - {name: red, position: [0, 0], heading_deg: 0}
   - {name: blue, position: [0, 0.75], heading_deg: 180}
