@@ -408,7 +408,8 @@ def test_shipped_fight_scripts_parse():
     assert names == ["kick_exchange", "punch_fall", "punch_step"]
     for p in fight_scripts():
         s = fight.load_script(p)
-        assert len(s.characters) == 2 and s.timeline and s.duration <= 6
+        # Short enough for make demo; kick_exchange plays two 3.6 s kicks one after the other.
+        assert len(s.characters) == 2 and s.timeline and s.duration <= 10
     with pytest.raises(fight.ScriptError, match=r"timeline\[0\].character: 'green' is not one of"):
         fight.parse_script({"characters": [{"name": "red"}], "timeline": [{"at": 0, "character": "green",
                                                                             "action": "x"}]})  # fmt: skip
