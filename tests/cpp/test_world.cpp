@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/world/action_libraries.hpp"
 #include "core/world/character_factory.hpp"
 #include "core/world/character_step.hpp"
-#include "core/world/action_libraries.hpp"
 #include "core/world/character_synth.hpp"
 #include "core/world/world.hpp"
 #include "test_helpers.hpp"
@@ -277,10 +277,10 @@ TEST(World, PersistingContactsPushOnBothFiguresAsOppositeReactionForces) {
     // Both with a motion synthesizer in the still posture, as the server spawns them.
     const auto lib = libraries.for_model(shared_humanoid())->current();
     for (const CharacterId id : {CharacterId{1}, CharacterId{2}}) {
-      SpawnCommand s = id == 1 ? spawn(1, Vec3(0.0))                    // faces +Z
+      SpawnCommand s = id == 1 ? spawn(1, Vec3(0.0))                   // faces +Z
                                : spawn(2, Vec3(0.0, 0.0, 0.5), M_PI);  // faces it
       s.character->synth = std::make_unique<CharacterSynth>(*shared_humanoid(), lib->find("still"),
-                                                             lib->longest_action());
+                                                            lib->longest_action());
       w.submit(std::move(s));
     }
     w.tick(nullptr);
