@@ -180,8 +180,16 @@ void bind_motion(py::module_& m) {
             }
             return d;
           })
-      .def_readonly(
-          "extrema", &Clip::extrema,
+      .def_property_readonly(
+          "extrema",
+          [](const Clip& c) {
+            std::vector<std::vector<double>> out;
+            for (int k = 0; k < static_cast<int>(c.extremum_ranges.size()); ++k) {
+              const auto e = c.extrema(k);
+              out.emplace_back(e.begin(), e.end());
+            }
+            return out;
+          },
           "Per coordinate (3 root position, 3 root rotation, then each DOF): extremum times")
       .def(
           "sample",

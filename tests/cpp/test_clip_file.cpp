@@ -58,7 +58,8 @@ TEST(ClipFile, RoundTripKeepsDataAndSamples) {
       EXPECT_EQ(b.constraints[p][k].kind, a.constraints[p][k].kind);
     }
   }
-  EXPECT_EQ(b.extrema, a.extrema);
+  EXPECT_EQ(b.extremum_times, a.extremum_times);
+  EXPECT_EQ(b.extremum_ranges, a.extremum_ranges);
   EXPECT_EQ(nlohmann::json::parse(b.import_report), nlohmann::json::parse(a.import_report));
   ClipSample sa = ClipSample::for_clip(a), sb = ClipSample::for_clip(b);
   for (double t = 0.0; t <= a.t_total; t += 0.0123) {

@@ -231,11 +231,11 @@ TEST(ClipExtrema, TurningPointsOfSmoothTrajectories) {
     c.joint_angles(f, 1) = 0.2 + 1e-5 * std::sin(40.0 * t);  // ripples under the threshold
   }
   build_clip(c);
-  ASSERT_EQ(c.extrema.size(), 8u);
+  ASSERT_EQ(c.extremum_ranges.size(), 8u);
   auto expect_times = [&](int coord, std::vector<double> times, double tol) {
-    ASSERT_EQ(c.extrema[coord].size(), times.size()) << "coordinate " << coord;
+    ASSERT_EQ(c.extrema(coord).size(), times.size()) << "coordinate " << coord;
     for (size_t k = 0; k < times.size(); ++k)
-      EXPECT_NEAR(c.extrema[coord][k], times[k], tol) << coord;
+      EXPECT_NEAR(c.extrema(coord)[k], times[k], tol) << coord;
   };
   expect_times(0, {0.25, 0.75, 1.0}, 2e-3);  // root x
   expect_times(1, {1.0}, 0.0);               // root y constant
@@ -266,15 +266,16 @@ TEST(ClipExtrema, RotationCoordinateStaysContinuousPastPi) {
         quat_from_rotation_vector(Vec3(0.0, 4.0 * std::sin(M_PI * t / 2.0), 0.0)));
   }
   build_clip(c);
-  ASSERT_EQ(c.extrema[4].size(), 2u);
-  EXPECT_NEAR(c.extrema[4][0], 1.0, 2e-3);
-  EXPECT_DOUBLE_EQ(c.extrema[4][1], 2.0);
+  ASSERT_EQ(c.extrema(4).size(), 2u);
+  EXPECT_NEAR(c.extrema(4)[0], 1.0, 2e-3);
+  EXPECT_DOUBLE_EQ(c.extrema(4)[1], 2.0);
 }
 
 TEST(ClipExtrema, EveryCoordinateOfAnImportedClipEndsAtTtotal) {
   const Clip& c = walk();
-  ASSERT_EQ(static_cast<int>(c.extrema.size()), c.extremum_coordinate_count());
-  for (const auto& e : c.extrema) {
+  ASSERT_EQ(static_cast<int>(c.extremum_ranges.size()), c.extremum_coordinate_count());
+  for (int k = 0; k < c.extremum_coordinate_count(); ++k) {
+    const std::span<const double> e = c.extrema(k);
     ASSERT_FALSE(e.empty());
     EXPECT_DOUBLE_EQ(e.back(), c.t_total);
     EXPECT_TRUE(std::is_sorted(e.begin(), e.end()));
@@ -283,7 +284,7 @@ TEST(ClipExtrema, EveryCoordinateOfAnImportedClipEndsAtTtotal) {
   const auto it = std::find(c.dof_names.begin(), c.dof_names.end(), "r_hip_x");
   ASSERT_NE(it, c.dof_names.end());
   const int hip_x = 6 + static_cast<int>(it - c.dof_names.begin());
-  EXPECT_GE(c.extrema[hip_x].size(), 4u);
+  EXPECT_GE(c.extrema(hip_x).size(), 4u);
 }
 
 // ---- constraints ---------------------------------------------------------------------------
@@ -329,7 +330,8 @@ TEST(ClipBuild, RejectsBadFrameData) {
 TEST(ClipBuild, AnglesLoseTheir2PiJumps) {
   Clip c = synthetic_clip(1.0, 1);
   for (int f = 10; f < c.frame_count; ++f) c.joint_angles(f, 0) += kTwoPi;  // a wrap in the data
-  c.extrema.clear();
+  c.extremum_times.clear();
+  c.extremum_ranges.clear();
   build_clip(c);
   const Clip ref = synthetic_clip(1.0, 1);
   for (int f = 0; f < c.frame_count; ++f)

@@ -13,7 +13,9 @@
 // eq. 2.4–2.6: the Ferguson curve runs to the next extremum of the desired trajectory).
 #include <Eigen/Core>
 #include <array>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/math/types.hpp"
@@ -54,8 +56,12 @@ struct Clip {                // immutable after build_clip; shared
   std::array<std::vector<ConstraintInterval>, kClipPartCount> constraints;  // cover [0, t_total]
   // Per coordinate: 3 root position, 3 root rotation (world rotation vector of
   // R(t) R(0)ᵀ, kept continuous), then each DOF: sorted times of extremum points (2.4.1),
-  // t_total last.
-  std::vector<std::vector<double>> extrema;
+  // t_total last — coordinate k's are extremum_times[extremum_ranges[k].first ..
+  // extremum_ranges[k].second) (extrema(k)).  One buffer for all coordinates rather than a vector
+  // each: a character's clips are reserved for their longest motion (reserve_clip), and one
+  // large reservation stays untouched memory where fifty small ones were resident pages.
+  std::vector<double> extremum_times;
+  std::vector<std::pair<int, int>> extremum_ranges;
   std::string import_report;  // JSON object text written by the importer ("" when none)
 
   // ---- precomputed by build_clip -------------------------------------------------------
@@ -70,6 +76,11 @@ struct Clip {                // immutable after build_clip; shared
 
   int dof_count() const { return static_cast<int>(joint_angles.cols()); }
   int extremum_coordinate_count() const { return 6 + dof_count(); }
+  /// The extremum times of coordinate k (built clip; k < extremum_ranges.size()).
+  std::span<const double> extrema(int k) const {
+    const auto [b, e] = extremum_ranges[k];
+    return {extremum_times.data() + b, static_cast<std::size_t>(e - b)};
+  }
 };
 
 /// Validates the frame data and metadata of `clip` (sizes, finiteness, frame_time > 0,
@@ -88,6 +99,7 @@ struct ClipBuildScratch {
   explicit ClipBuildScratch(int frames);
   std::vector<double> y, m, c, d;  // one coordinate's values, the spline's system
   std::vector<Vec3> error;         // the orientation B-spline's interpolation error per frame
+  std::array<std::vector<double>, 3> rotation_extrema;  // streamed together, then appended
 };
 void build_clip(Clip& clip, ClipBuildScratch& scratch);
 

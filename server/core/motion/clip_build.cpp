@@ -43,14 +43,15 @@ void check_timeline(const Clip& c, int part) {
 /// The rotation coordinates' extrema: the world rotation vector of R(t) R(0)ᵀ sampled 8 times
 /// per frame, kept continuous across the ±π wrap (of the equivalent vectors r + 2πk r̂, the
 /// one nearest the previous sample).  Streamed into each coordinate's extrema as they are
-/// sampled: no buffer of samples.
-void rotation_extrema(Clip& c) {
+/// sampled (no buffer of samples), in `out`.
+void rotation_extrema(const Clip& c, std::array<std::vector<double>, 3>& out) {
   constexpr int kPerFrame = 8;
   const int samples = (c.frame_count - 1) * kPerFrame + 1;
   const double h = c.frame_time / kPerFrame;
-  std::array<ExtremaFilter, 3> filters{ExtremaFilter(kExtremumAngleThreshold, c.extrema[3]),
-                                       ExtremaFilter(kExtremumAngleThreshold, c.extrema[4]),
-                                       ExtremaFilter(kExtremumAngleThreshold, c.extrema[5])};
+  for (auto& o : out) o.clear();
+  std::array<ExtremaFilter, 3> filters{ExtremaFilter(kExtremumAngleThreshold, out[0]),
+                                       ExtremaFilter(kExtremumAngleThreshold, out[1]),
+                                       ExtremaFilter(kExtremumAngleThreshold, out[2])};
   auto to0 = [&](const TimedValue& q) { filters[0].add(q); };
   auto to1 = [&](const TimedValue& q) { filters[1].add(q); };
   auto to2 = [&](const TimedValue& q) { filters[2].add(q); };
@@ -122,6 +123,7 @@ bool parse_clip_part(const std::string& s, ClipPart& p) {
 ClipBuildScratch::ClipBuildScratch(int frames) {
   const size_t n = static_cast<size_t>(std::max(frames, 0));
   y.reserve(n), m.reserve(n), c.reserve(n), d.reserve(n), error.reserve(n);
+  for (auto& r : rotation_extrema) r.reserve(n > 0 ? (n - 1) * 8 + 2 : 0);
 }
 
 void build_clip(Clip& c) {
@@ -183,7 +185,8 @@ void build_clip(Clip& c, ClipBuildScratch& scratch) {
   const int nc = 3 + c.dof_count();
   c.coordinate_count = nc;
   c.spline.assign(static_cast<size_t>(n - 1) * 4 * nc, 0.0);
-  c.extrema.resize(6 + c.dof_count());
+  c.extremum_times.clear();
+  c.extremum_ranges.resize(6 + c.dof_count());
   scratch.y.resize(n), scratch.m.resize(n), scratch.c.resize(n), scratch.d.resize(n);
   double* y = scratch.y.data();
   for (int j = 0; j < nc; ++j) {
@@ -196,17 +199,34 @@ void build_clip(Clip& c, ClipBuildScratch& scratch) {
         c.spline[(static_cast<size_t>(i) * 4 + pw) * nc + j] = piece[pw];
     }
     const int coord = j < 3 ? j : j + 3;
+    const int begin = static_cast<int>(c.extremum_times.size());
     ExtremaFilter filter(j < 3 ? kExtremumPositionThreshold : kExtremumAngleThreshold,
-                         c.extrema[coord]);
+                         c.extremum_times);
     cubic_turning_points(c.spline.data() + j, nc, n - 1, c.frame_time, filter);
     filter.finish();
+    c.extremum_ranges[coord] = {begin, static_cast<int>(c.extremum_times.size())};
   }
   quat_bspline_controls(c.root_orientation, c.orientation_control, c.orientation_increment,
                         scratch.error);
-  rotation_extrema(c);
+  rotation_extrema(c, scratch.rotation_extrema);
+  for (int k = 0; k < 3; ++k) {
+    const int begin = static_cast<int>(c.extremum_times.size());
+    c.extremum_times.insert(c.extremum_times.end(), scratch.rotation_extrema[k].begin(),
+                            scratch.rotation_extrema[k].end());
+    c.extremum_ranges[3 + k] = {begin, static_cast<int>(c.extremum_times.size())};
+  }
   // The end times are computed from frame_time sums; pin them to t_total exactly.
-  for (auto& e : c.extrema) e.back() = c.t_total;
+  for (const auto& [b, e] : c.extremum_ranges) c.extremum_times[e - 1] = c.t_total;
 }
+
+namespace {
+// Extremum candidates of a clip of n frames and nc spline coordinates: two turning points per
+// spline piece plus the ends, and every rotation sample (8 a frame) plus the end for each of the
+// three rotation coordinates.  No coordinate can have more extrema than candidates.
+size_t extremum_bound(size_t n, size_t nc) {
+  return nc * (2 * (n - 1) + 2) + 3 * ((n - 1) * 8 + 2);
+}
+}  // namespace
 
 void reserve_clip(Clip& c, int frames, int dofs, int intervals) {
   const size_t n = static_cast<size_t>(std::max(frames, 2));
@@ -219,11 +239,8 @@ void reserve_clip(Clip& c, int frames, int dofs, int intervals) {
   c.orientation_control.reserve(n + 2);
   c.orientation_increment.reserve(n + 2);
   for (auto& tl : c.constraints) tl.reserve(intervals);
-  // Extrema: a coordinate has at most as many as its candidates — two turning points per
-  // spline piece plus the ends, or every rotation sample (8 a frame) plus the end.
-  if (c.extrema.size() < 6 + static_cast<size_t>(dofs)) c.extrema.resize(6 + dofs);
-  for (size_t k = 0; k < c.extrema.size(); ++k)
-    c.extrema[k].reserve(k >= 3 && k < 6 ? (n - 1) * 8 + 2 : 2 * (n - 1) + 2);
+  c.extremum_times.reserve(extremum_bound(n, nc));
+  c.extremum_ranges.reserve(6 + dofs);
 }
 
 int clip_frame_capacity(const Clip& c, int dofs) {
@@ -234,12 +251,8 @@ int clip_frame_capacity(const Clip& c, int dofs) {
        c.spline.capacity() / (4 * nc) + 1,
        c.orientation_control.capacity() >= 2 ? c.orientation_control.capacity() - 2 : 0,
        c.orientation_increment.capacity() >= 2 ? c.orientation_increment.capacity() - 2 : 0});
-  if (c.extrema.size() < 6 + static_cast<size_t>(dofs)) return 0;
-  for (size_t k = 0; k < c.extrema.size(); ++k) {
-    const size_t cap = c.extrema[k].capacity();
-    frames = std::min(frames, k >= 3 && k < 6 ? (cap >= 2 ? (cap - 2) / 8 + 1 : 0)
-                                              : (cap >= 2 ? (cap - 2) / 2 + 1 : 0));
-  }
+  if (c.extremum_ranges.capacity() < 6 + static_cast<size_t>(dofs)) return 0;
+  while (frames > 1 && extremum_bound(frames, nc) > c.extremum_times.capacity()) --frames;
   return static_cast<int>(frames);
 }
 

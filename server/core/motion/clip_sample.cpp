@@ -67,11 +67,11 @@ Constraint constraint_at(const Clip& clip, ClipPart part, double t) {
 }
 
 double next_extremum(const Clip& clip, int coordinate, double t) {
-  if (coordinate < 0 || coordinate >= static_cast<int>(clip.extrema.size()))
+  if (coordinate < 0 || coordinate >= static_cast<int>(clip.extremum_ranges.size()))
     throw Error("next_extremum: coordinate " + std::to_string(coordinate) + " out of range [0, " +
-                std::to_string(clip.extrema.size()) + ")");
+                std::to_string(clip.extremum_ranges.size()) + ")");
   t = checked_time(clip, t, "next_extremum");
-  const auto& e = clip.extrema[coordinate];
+  const std::span<const double> e = clip.extrema(coordinate);
   const auto it = std::upper_bound(e.begin(), e.end(), t);
   return it == e.end() ? clip.t_total : *it;
 }

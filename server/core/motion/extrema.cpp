@@ -6,9 +6,7 @@
 namespace kinedyn {
 
 ExtremaFilter::ExtremaFilter(double threshold, std::vector<double>& out)
-    : threshold_(threshold), out_(out) {
-  out_.clear();
-}
+    : threshold_(threshold), out_(out), begin_(out.size()) {}
 
 void ExtremaFilter::add(const TimedValue& q) {
   last_ = q;
@@ -48,7 +46,7 @@ void ExtremaFilter::add(const TimedValue& q) {
 void ExtremaFilter::finish() {
   if (!started_) return;
   const double t_end = last_.t;
-  while (!out_.empty() && out_.back() >= t_end) out_.pop_back();
+  while (out_.size() > begin_ && out_.back() >= t_end) out_.pop_back();
   out_.push_back(t_end);
 }
 

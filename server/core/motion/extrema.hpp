@@ -17,8 +17,8 @@ struct TimedValue {
 };
 
 /// significant_extrema one candidate at a time: the first add() is the start point, the last
-/// before finish() the end point.  Writes into `out` (cleared first), which allocates nothing
-/// while it has room for every candidate.
+/// before finish() the end point.  Appends to `out` (what it held before stays), which allocates
+/// nothing while it has room for every candidate.
 class ExtremaFilter {
  public:
   ExtremaFilter(double threshold, std::vector<double>& out);
@@ -30,6 +30,7 @@ class ExtremaFilter {
  private:
   double threshold_;
   std::vector<double>& out_;
+  std::size_t begin_;  // out_'s size before this filter's first extremum
   bool started_ = false;
   int dir_ = 0;
   TimedValue hi_{}, lo_{}, ext_{}, last_{};

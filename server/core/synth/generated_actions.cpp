@@ -29,14 +29,12 @@ std::shared_ptr<Action> GeneratedActions::make_slot() const {
 }
 
 std::shared_ptr<Action> GeneratedActions::acquire() {
-  for (int k = 0; k < kSlots; ++k) {
-    const int i = (next_ + k) % kSlots;
-    if (slots_[i].use_count() == 1) {
+  for (auto& slot : slots_) {
+    if (slot.use_count() == 1) {
       // The last other holder's release (an acq_rel decrement, possibly on another thread)
       // happens before the slot is written again.
       std::atomic_thread_fence(std::memory_order_acquire);
-      next_ = (i + 1) % kSlots;
-      return slots_[i];
+      return slot;
     }
   }
   ++overflows_;

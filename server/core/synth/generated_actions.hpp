@@ -27,8 +27,11 @@ class GeneratedActions {
   /// ConnectiveOptions::max_duration).
   GeneratedActions(const Model& model, int frames);
 
-  /// An action to generate into (its clip reserved): a free slot, or a new one when none is
-  /// (counted).  Dropping it unused frees the slot again.
+  /// An action to generate into (its clip reserved): the first free slot, or a new one when
+  /// none is (counted).  Dropping it unused frees the slot again.  The first, not the next:
+  /// memory a slot has written stays resident, so the fewer slots in use, the less of the
+  /// reservation a character ever touches (mostly slot 0, slot 1 while a blend fades the
+  /// previous one out).
   std::shared_ptr<Action> acquire();
 
   long overflows() const { return overflows_; }
@@ -41,7 +44,6 @@ class GeneratedActions {
   const Model* model_;
   int frames_;
   std::array<std::shared_ptr<Action>, kSlots> slots_;
-  int next_ = 0;
   long overflows_ = 0;
   ActionScratch scratch_;
 };
