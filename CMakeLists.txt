@@ -54,7 +54,7 @@ target_compile_options(kinedyn_core PRIVATE ${KINEDYN_WARNINGS})
 # The cloth frame (issue 6's 50 µs skirt goal) is small-vector arithmetic that -O3 inlines
 # and vectorises further than the build type's -O2.  -fno-math-errno: std::sqrt is then the
 # bare instruction, without the errno check and call for negative inputs (same values).
-# cloth_surface.cpp also gets -fno-trapping-math: the code does not trap on floating-point
+# cloth_surface.cpp and edge_length_control.cpp also get -fno-trapping-math: the code does not trap on floating-point
 # exceptions, so the compiler may evaluate both sides of a select (a comparison, a division
 # whose result is discarded), which is what lets its lane loops be vectorised.  It changes
 # no value (no reassociation, no contraction); on the other hot files it made branches into
@@ -63,7 +63,9 @@ foreach(f cloth_forces cloth_integrator stretch_constraint cloth_collision norma
           edge_length_control pn_triangle cloth_surface)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 endforeach()
-set_property(SOURCE ${CMAKE_SOURCE_DIR}/server/core/cloth/cloth_surface.cpp APPEND PROPERTY COMPILE_OPTIONS "-fno-trapping-math")
+foreach(f cloth_surface edge_length_control)
+  set_property(SOURCE ${CMAKE_SOURCE_DIR}/server/core/cloth/${f}.cpp APPEND PROPERTY COMPILE_OPTIONS "-fno-trapping-math")
+endforeach()
 # The joint angles' sines and cosines, vectorised (issue 2's FK goal), and the FK passes.
 foreach(f math/sin_cos)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/server/core/${f}.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")

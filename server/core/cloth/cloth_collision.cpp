@@ -248,7 +248,7 @@ double max_penetration(const ClothModel& model, const std::vector<Vec3>& x,
   return worst;
 }
 
-KINEDYN_AVX_CLONES void collide_cloth(const ClothModel& model, const ClothStepSettings& st,
+KINEDYN_FMA_CLONES void collide_cloth(const ClothModel& model, const ClothStepSettings& st,
                                       ClothState& s, ClothWorkspace& ws, CollisionReport& report,
                                       bool faces) {
   std::fill(s.in_contact.begin(), s.in_contact.end(), 0);

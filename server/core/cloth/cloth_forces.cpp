@@ -71,7 +71,7 @@ bool bending_forces(double k_bend, double rest_bend, const Vec3& x1, const Vec3&
   return true;
 }
 
-KINEDYN_AVX_CLONES void cloth_accelerations(const ClothModel& model,
+KINEDYN_FMA_CLONES void cloth_accelerations(const ClothModel& model,
                                             const ClothStepSettings& settings,
                                             const std::vector<Vec3>& x, const std::vector<Vec3>& v,
                                             const ClothState& contacts, ClothWorkspace& ws,

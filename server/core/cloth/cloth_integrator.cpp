@@ -19,7 +19,7 @@ void place_attached(const ClothModel& model, double frame_dt, double s, std::vec
 
 }  // namespace
 
-KINEDYN_AVX_CLONES void integrate_substep(const ClothModel& model, const ClothStepSettings& st,
+KINEDYN_FMA_CLONES void integrate_substep(const ClothModel& model, const ClothStepSettings& st,
                                           double s0, double s1, ClothState& s, ClothWorkspace& ws) {
   const int n = model.particle_count();
   const double h = (s1 - s0) * st.frame_dt;

@@ -212,7 +212,7 @@ void build_subpatches(const ClothModel& m, const std::vector<Vec3>& x, const std
   }
 }
 
-KINEDYN_AVX_CLONES void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
+KINEDYN_FMA_CLONES void smooth_cloth(const ClothModel& m, const TessellationLayout& layout,
                                      const SmoothingSettings& st, const std::vector<Vec3>& x,
                                      SmoothingWorkspace& ws, ClothSurface& out) {
   face_normals(m, x, ws.face_normal);

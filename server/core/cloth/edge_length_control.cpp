@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "core/common/cpu_dispatch.hpp"
 
@@ -15,7 +16,8 @@ namespace {
 /// affine in m (the edge control points project along fixed corner normals), so the speed
 /// c'(t) / 3 at each quadrature node (four per half) is a + h b, and its weighted norm
 /// w |a + h b| = sqrt(w² (a·a + 2 h a·b + h² b·b)): built once per edge, a length costs
-/// eight square roots instead of rebuilding four control points and curves.  (Where a speed
+/// eight square roots (and, for Newton's slope, eight divisions) instead of rebuilding four
+/// control points and curves.  (Where a speed
 /// nearly vanishes the expanded square loses digits, but only to ~1e-8 of the speed: far
 /// inside the control's 0.5 % tolerance.)
 ///  - a: (1-t)² d0 + 2 (1-t) t d1 + t² d2, d_i the differences of consecutive control points
@@ -63,12 +65,20 @@ class HalvesLength {
     }
   }
 
-  double operator()(double h) const {
-    double root[8];
-    for (int q = 0; q < 8; ++q)
+  /// The length at h and its derivative d length / dh: each node's term
+  /// sqrt(aa + h ab + h² bb) has the slope (ab + 2 h bb) / (2 sqrt(...)).  Where a speed
+  /// vanishes (a kink of the term, its numerator ~0 too) the floor keeps the slope finite:
+  /// the root search's bracket takes over from a useless step.
+  double operator()(double h, double& slope) const {
+    double root[8], rate[8];
+#pragma GCC unroll 1
+    for (int q = 0; q < 8; ++q) {
       root[q] = std::sqrt(std::max(0.0, aa_[q] + h * (ab_[q] + h * bb_[q])));
-    double len = 0.0;
-    for (int q = 0; q < 8; ++q) len += root[q];
+      rate[q] = (0.5 * ab_[q] + h * bb_[q]) / std::max(root[q], 1e-150);
+    }
+    double len = 0.0, d = 0.0;
+    for (int q = 0; q < 8; ++q) len += root[q], d += rate[q];
+    slope = 3.0 * d;
     return 3.0 * len;
   }
 
@@ -89,7 +99,7 @@ double polyline(const PnCurve& c, int segments) {
 
 }  // namespace
 
-KINEDYN_AVX_CLONES void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb,
+KINEDYN_FMA_CLONES void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb,
                                             const Vec3& nb, double rest,
                                             const EdgeControlSettings& st, EdgeControl& r) {
   const PnCurve curve = pn_edge_curve(pa, na, pb, nb);
@@ -106,43 +116,56 @@ KINEDYN_AVX_CLONES void control_edge_length(const Vec3& pa, const Vec3& na, cons
 
   const HalvesLength length_at(pa, na, pb, nb, r.base, r.normal);
   const double tol = st.tolerance * rest;
-  double lo = 0.0, len_lo = length_at(0.0);
-  if (len_lo >= rest - tol) {  // splitting alone already restores the length
-    r.controlled_length = len_lo;
-    return;
-  }
-  // Eq. 4.6's initial guess; doubled until it brackets the rest length (a tent of height
-  // L/2 over a vanishing chord is the longest any half-curve pair needs to be).
-  double hi = std::max(st.k * (rest - glm::length(pb - pa)), 1e-6 * rest);
-  double len_hi = length_at(hi);
-  for (int k = 0; k < 8 && len_hi < rest && hi < rest; ++k) {
-    lo = hi, len_lo = len_hi;
-    hi *= 2.0;
-    len_hi = length_at(hi);
-  }
-  double h = hi, len = len_hi;
-  if (len_hi > rest + tol) {
-    // g(h) = length(h) - L changes sign on [lo, hi].  False position keeps the bracket like
-    // bisection does; halving the stale end's g (Illinois) keeps it from converging from one
-    // side only, and a step that would not shrink the bracket falls back to the midpoint.
-    double g_lo = len_lo - rest, g_hi = len_hi - rest;
-    int stale = 0;
-    for (int it = 0; it < st.max_iterations; ++it) {
-      h = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
-      if (!(h > lo && h < hi)) h = 0.5 * (lo + hi);
-      len = length_at(h);
-      const double g = len - rest;
-      if (std::abs(g) <= tol) break;
-      if (g < 0.0) {
-        lo = h, g_lo = g;
-        if (stale == -1) g_hi *= 0.5;
-        stale = -1;
-      } else {
-        hi = h, g_hi = g;
-        if (stale == 1) g_lo *= 0.5;
-        stale = 1;
+  // Newton's method from eq. 4.6's h0, safeguarded by a bracket [lo, hi] of the root of
+  // g(h) = length(h) - L.  Each term |a + h b| of the length is convex in h, so g is: from
+  // any h where g rises, the Newton step lands at or past the root (the tangent lies under
+  // g), and from there the steps descend on it quadratically.  Where the slope does not help
+  // (g falls at h: h is left of g's minimum) the bracket decides: h = 0 is measured (the
+  // split alone may restore the length: then h stays 0), the bracket is doubled while g < 0
+  // (a tent of height L/2 over a vanishing chord is the longest any half-curve pair needs),
+  // or bisected.  On the skirt h0 is on average within 1 % of the root: 2 length
+  // evaluations per shortened edge, where bracketing and false position took 4.7.
+  const double h0 = std::max(st.k * (rest - glm::length(pb - pa)), 1e-6 * rest);
+  // A curve short by less than the tolerance is measured split but unmoved first: the split
+  // alone most likely restores its length (a flat mesh at rest then stays flat).
+  double h = r.curve_length >= rest - tol ? 0.0 : h0;
+  double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+  bool zero_measured = false;
+  double len = 0.0;
+  const int evaluations = st.max_iterations + 9;  // 8 doublings at most, as the bracket had
+  for (int it = 0; it < evaluations; ++it) {
+    double slope = 0.0;
+    len = length_at(h, slope);
+    const double g = len - rest;
+    if (std::abs(g) <= tol) {
+      // Within the tolerance.  One more Newton step, kept only if it measures closer: the
+      // search stops anywhere in the ±tol band, and the better step keeps the controlled
+      // curves as close to L as the bisection left them (the quadrature differs from the
+      // true length by up to ~0.1 % on the most bent halves).
+      const double polished = h - g / slope;
+      if (std::abs(g) > 0.125 * tol && slope > 0.0 && polished > lo && polished < hi) {
+        double unused = 0.0;
+        const double len_p = length_at(polished, unused);
+        if (std::abs(len_p - rest) < std::abs(g)) h = polished, len = len_p;
       }
+      break;
     }
+    if (h == 0.0) {
+      if (g >= -tol) break;  // splitting alone already restores (or exceeds) the length
+      zero_measured = true;
+    }
+    if (g < 0.0) {
+      lo = h;
+      if (h >= rest) break;  // no longer curve within reach: keep the longest tried
+    } else {
+      hi = h;
+    }
+    double next = slope > 0.0 ? h - g / slope : (g > 0.0 ? 0.0 : 2.0 * h);
+    if (next <= 0.0 && !zero_measured)
+      next = 0.0;
+    else if (!(next > lo && next < hi))
+      next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * std::max(h, h0);
+    h = next;
   }
   r.h = h;
   r.midpoint = r.base + r.normal * h;

@@ -2,11 +2,11 @@
 // Edge length control (4.3.3, eqs. 4.5–4.6).  Where the PN border curve of an edge is shorter
 // than the edge's rest length, the curve's midpoint p (normal n, both from the original
 // patch) is moved to p' = p + h n (h > 0, eq. 4.5), and the two half curves are rebuilt as
-// PN borders through p'; h is found by bracketing from h0 = k (L - |pi - pj|) (eq. 4.6) and
-// a bisection-safe root search (the dissertation's recursive bisection, with false-position
-// steps, Illinois variant, to need fewer length evaluations), so that the two halves
-// together have the rest length again.  Longer curves are
-// left alone (the dynamics constrains elongated edges, 4.4.3).
+// PN borders through p'; h is found from h0 = k (L - |pi - pj|) (eq. 4.6) by a root search
+// kept inside a bracket like the dissertation's recursive bisection, but with Newton steps
+// (the length's derivative in h is cheap, and the length is convex in h), so that the two
+// halves together have the rest length again in about two length evaluations.  Longer curves
+// are left alone (the dynamics constrains elongated edges, 4.4.3).
 #include "core/cloth/pn_triangle.hpp"
 
 namespace kinedyn {
@@ -14,7 +14,7 @@ namespace kinedyn {
 struct EdgeControlSettings {
   double k = 2.0;            // eq. 4.6's empirical factor
   double tolerance = 0.005;  // stop when |length - L| <= tolerance * L
-  int max_iterations = 24;   // root-search steps (and at most 8 doublings of the bracket)
+  int max_iterations = 24;   // root-search steps (plus at most 8 doublings of the bracket)
 };
 
 struct EdgeControl {

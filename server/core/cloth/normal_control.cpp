@@ -7,7 +7,7 @@
 
 namespace kinedyn {
 
-KINEDYN_AVX_CLONES void face_normals(const ClothModel& model, const std::vector<Vec3>& x,
+KINEDYN_FMA_CLONES void face_normals(const ClothModel& model, const std::vector<Vec3>& x,
                                      std::vector<Vec3>& out) {
   for (int f = 0; f < model.face_count(); ++f) {
     const auto& t = model.faces[f];
@@ -17,7 +17,7 @@ KINEDYN_AVX_CLONES void face_normals(const ClothModel& model, const std::vector<
   }
 }
 
-KINEDYN_AVX_CLONES void average_normals(const ClothModel& model,
+KINEDYN_FMA_CLONES void average_normals(const ClothModel& model,
                                         const std::vector<Vec3>& face_normal,
                                         std::vector<Vec3>& out) {
   for (int i = 0; i < model.particle_count(); ++i) {
@@ -29,7 +29,7 @@ KINEDYN_AVX_CLONES void average_normals(const ClothModel& model,
   }
 }
 
-KINEDYN_AVX_CLONES void controlled_normals(const ClothModel& model, const std::vector<Vec3>& x,
+KINEDYN_FMA_CLONES void controlled_normals(const ClothModel& model, const std::vector<Vec3>& x,
                                            const std::vector<Vec3>& face_normal,
                                            const std::vector<Vec3>& average,
                                            std::vector<Vec3>& edge_force, std::vector<Vec3>& out) {

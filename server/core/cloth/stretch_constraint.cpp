@@ -21,7 +21,7 @@ void build_stretch_limits(const ClothModel& model, double max_stretch, StretchLi
 
 // The model is not read: `limits` were built from it (build_stretch_limits) and carry each
 // edge's ends, limit and inverse-mass shares.
-KINEDYN_AVX_CLONES int constrain_elongated_edges(const ClothModel& /*model*/,
+KINEDYN_FMA_CLONES int constrain_elongated_edges(const ClothModel& /*model*/,
                                                  const StretchLimits& limits, int iterations,
                                                  std::vector<Vec3>& x, std::vector<Vec3>& v) {
   // Raw pointers: the stores into x and v cannot then make the compiler reload the model's
@@ -63,7 +63,7 @@ int constrain_elongated_edges(const ClothModel& model, double max_stretch, int i
   return constrain_elongated_edges(model, limits, iterations, x, v);
 }
 
-KINEDYN_AVX_CLONES double max_edge_stretch(const ClothModel& model, const std::vector<Vec3>& x) {
+KINEDYN_FMA_CLONES double max_edge_stretch(const ClothModel& model, const std::vector<Vec3>& x) {
   double worst = 0.0;
   const ClothEdge* edges = model.edges.data();
   const Vec3* xp = x.data();

@@ -21,12 +21,20 @@
 #if defined(__x86_64__) && defined(__has_attribute) && !defined(KINEDYN_SANITIZED)
 #if __has_attribute(target_clones)
 #define KINEDYN_AVX_CLONES [[gnu::target_clones("avx", "default"), gnu::flatten]]
+// With FMA (and the AVX it implies) too, for the cloth frame, whose results may change at
+// rounding level: the build's -std=gnu++20 lets the compiler contract a * b + c into one
+// fused instruction that rounds once (fewer instructions, a shorter dependency chain), so
+// a machine with FMA and one without differ in the last bits.
+#define KINEDYN_FMA_CLONES [[gnu::target_clones("fma", "avx", "default"), gnu::flatten]]
 // With AVX2 too, for loops whose vectorisation needs 256-bit integer operations (bit masks).
 #define KINEDYN_AVX2_CLONES [[gnu::target_clones("avx2", "avx", "default"), gnu::flatten]]
 #endif
 #endif
 #ifndef KINEDYN_AVX_CLONES
 #define KINEDYN_AVX_CLONES
+#endif
+#ifndef KINEDYN_FMA_CLONES
+#define KINEDYN_FMA_CLONES
 #endif
 #ifndef KINEDYN_AVX2_CLONES
 #define KINEDYN_AVX2_CLONES
