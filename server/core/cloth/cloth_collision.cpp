@@ -88,7 +88,7 @@ int vertex_pass(const ClothModel& model, const ClothStepSettings& st, ClothState
       const double band = reach + st.contact_distance;
       if (dist2 >= band * band) continue;
       const double dist = std::sqrt(dist2);
-      const Vec3 normal = dist > 1e-12 ? d / dist : any_perpendicular(cap.p1 - cap.p0);
+      const Vec3 normal = dist > 1e-12 ? d * (1.0 / dist) : any_perpendicular(cap.p1 - cap.p0);
       if (dist < reach * (1.0 - 1e-12)) {
         s.x[i] = axis_point + normal * reach;  // (c): the nearest surface point
         ++corrections;
@@ -150,9 +150,9 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
         // Touching, not intersecting: a flat face resting on a curved capsule dips towards
         // it between its corners.  Its corners are held (contact) rather than pushed, or
         // they would hop off the surface and fall back every substep.
-        normal = (on_face - on_axis) / dist;
+        normal = (on_face - on_axis) * (1.0 / dist);
       } else if (dist > 1e-9) {
-        normal = (on_face - on_axis) / dist;
+        normal = (on_face - on_axis) * (1.0 / dist);
         push = cap.radius + st.collision_margin - dist;
       } else {
         // The axis pierces the face: push it out sideways, towards where its centre is.
@@ -161,7 +161,7 @@ int face_pass(const ClothModel& model, const ClothStepSettings& st, ClothState& 
         Vec3 side = centroid - on_axis;
         if (al2 > 0.0) side -= axis * (glm::dot(side, axis) / al2);
         const double sl = glm::length(side);
-        normal = sl > 1e-12 ? side / sl : any_perpendicular(axis);
+        normal = sl > 1e-12 ? side * (1.0 / sl) : any_perpendicular(axis);
         push = cap.radius + st.collision_margin;
       }
       const double t = closest_on_segment(cap.p0, cap.p1, on_axis);
@@ -209,7 +209,7 @@ int exit_overlaps(const ClothModel& model, const ClothStepSettings& st, ClothSta
         const double t = closest_on_segment(cap.p0, cap.p1, s.x[i]);
         const Vec3 d = s.x[i] - (cap.p0 + (cap.p1 - cap.p0) * t);
         const double l = glm::length(d);
-        dir = l > 1e-12 ? d / l : any_perpendicular(cap.p1 - cap.p0);
+        dir = l > 1e-12 ? d * (1.0 / l) : any_perpendicular(cap.p1 - cap.p0);
       }
       // The exit of the convex capsule (grown by the margin) along dir: f(a) = outside(x + a
       // dir) is convex with f(0) < 0 and slope <= 1, so the root is bracketed by doubling.

@@ -13,7 +13,7 @@ void place_attached(const ClothModel& model, double frame_dt, double s, std::vec
   for (size_t k = 0; k < model.attachments.size(); ++k) {
     const int p = model.attachments[k].particle;
     x[p] = ws.pin_begin[k] + (ws.pin_end[k] - ws.pin_begin[k]) * s;
-    v[p] = (ws.pin_end[k] - ws.pin_begin[k]) / frame_dt;
+    v[p] = (ws.pin_end[k] - ws.pin_begin[k]) * (1.0 / frame_dt);
   }
 }
 

@@ -68,19 +68,22 @@ inline void border_sums_lanes(BorderLanes& b) {
     const double db = dx * b.nb[0][l] + dy * b.nb[1][l] + dz * b.nb[2][l];
     for (int c = 0; c < 3; ++c)
       b.inner[c][l] = b.pa[c][l] + b.pb[c][l] - (b.na[c][l] * da - b.nb[c][l] * db) * (1.0 / 3.0);
+    // The mid-edge normal: s = na + nb reflected across the plane normal to d, h = s - q d
+    // with q = 2 (d·s) / |d|², normalised.  A reflection keeps the length, |h| = |s|, so
+    // one division serves both factors: r = 1 / (|d|² |s|), 1 / |s| = |d|² r and
+    // q / |s| = 2 (d·s) r, and the square root does not wait for q (as pn_border_sums).
+    // d = 0 (no reflection): |d|² taken as 1.
     const double d2 = dx * dx + dy * dy + dz * dz;
-    const double q = 2.0 * (da + db) / d2;
-    const bool moved = d2 > 0.0;
+    const double d2_or_1 = d2 > 0.0 ? d2 : 1.0;
     const double sx = b.na[0][l] + b.nb[0][l], sy = b.na[1][l] + b.nb[1][l],
                  sz = b.na[2][l] + b.nb[2][l];
-    const double hx = moved ? sx - dx * q : sx, hy = moved ? sy - dy * q : sy,
-                 hz = moved ? sz - dz * q : sz;
-    const double l2 = hx * hx + hy * hy + hz * hz;
-    const double inv = 1.0 / std::sqrt(l2);
-    const bool ok = l2 > 1e-24;
-    b.nm[0][l] = ok ? hx * inv : b.na[0][l];
-    b.nm[1][l] = ok ? hy * inv : b.na[1][l];
-    b.nm[2][l] = ok ? hz * inv : b.na[2][l];
+    const double s2 = sx * sx + sy * sy + sz * sz;
+    const double r = 1.0 / (d2_or_1 * std::sqrt(s2));
+    const double inv = d2_or_1 * r, qr = 2.0 * (da + db) * r;
+    const bool ok = s2 > 1e-24;
+    b.nm[0][l] = ok ? sx * inv - dx * qr : b.na[0][l];
+    b.nm[1][l] = ok ? sy * inv - dy * qr : b.na[1][l];
+    b.nm[2][l] = ok ? sz * inv - dz * qr : b.na[2][l];
   }
 }
 

@@ -65,6 +65,15 @@ class HalvesLength {
     }
   }
 
+  double operator()(double h) const {
+    double root[8];
+    for (int q = 0; q < 8; ++q)
+      root[q] = std::sqrt(std::max(0.0, aa_[q] + h * (ab_[q] + h * bb_[q])));
+    double len = 0.0;
+    for (int q = 0; q < 8; ++q) len += root[q];
+    return 3.0 * len;
+  }
+
   /// The length at h and its derivative d length / dh: each node's term
   /// sqrt(aa + h ab + h² bb) has the slope (ab + 2 h bb) / (2 sqrt(...)).  Where a speed
   /// vanishes (a kink of the term, its numerator ~0 too) the floor keeps the slope finite:
@@ -144,8 +153,7 @@ KINEDYN_FMA_CLONES void control_edge_length(const Vec3& pa, const Vec3& na, cons
       // true length by up to ~0.1 % on the most bent halves).
       const double polished = h - g / slope;
       if (std::abs(g) > 0.125 * tol && slope > 0.0 && polished > lo && polished < hi) {
-        double unused = 0.0;
-        const double len_p = length_at(polished, unused);
+        const double len_p = length_at(polished);
         if (std::abs(len_p - rest) < std::abs(g)) h = polished, len = len_p;
       }
       break;

@@ -13,7 +13,7 @@ KINEDYN_FMA_CLONES void face_normals(const ClothModel& model, const std::vector<
     const auto& t = model.faces[f];
     const Vec3 c = glm::cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]);
     const double l = glm::length(c);
-    out[f] = l > 0.0 ? c / l : Vec3(0.0);  // a collapsed face has no direction to offer
+    out[f] = l > 0.0 ? c * (1.0 / l) : Vec3(0.0);  // a collapsed face has no direction to offer
   }
 }
 
@@ -25,7 +25,8 @@ KINEDYN_FMA_CLONES void average_normals(const ClothModel& model,
     for (int k = model.particle_face_start[i]; k < model.particle_face_start[i + 1]; ++k)
       sum += face_normal[model.particle_faces[k]];
     const double l = glm::length(sum);
-    out[i] = l > 0.0 ? sum / l : face_normal[model.particle_faces[model.particle_face_start[i]]];
+    out[i] =
+        l > 0.0 ? sum * (1.0 / l) : face_normal[model.particle_faces[model.particle_face_start[i]]];
   }
 }
 
@@ -58,7 +59,7 @@ KINEDYN_FMA_CLONES void controlled_normals(const ClothModel& model, const std::v
   for (int i = 0; i < model.particle_count(); ++i) {
     // Dividing by Σ|f| does not change the direction; only the normalisation matters.
     const double l = glm::length(out[i]);
-    out[i] = l > 1e-300 ? out[i] / l : average[i];
+    out[i] = l > 1e-300 ? out[i] * (1.0 / l) : average[i];
   }
 }
 

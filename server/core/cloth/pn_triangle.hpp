@@ -70,11 +70,15 @@ inline Vec3 pn_edge_control(const Vec3& pi, const Vec3& ni, const Vec3& pj) {
 inline Vec3 pn_edge_normal(const Vec3& pi, const Vec3& ni, const Vec3& pj, const Vec3& nj) {
   const Vec3 d = pj - pi;
   const double d2 = glm::dot(d, d);
-  Vec3 h = ni + nj;
-  if (d2 > 0.0) h -= d * (2.0 * glm::dot(d, h) / d2);
-  const double l2 = glm::dot(h, h);
+  const Vec3 s = ni + nj;
+  const double s2 = glm::dot(s, s);
   // Opposite corner normals (h = 0) give no mid-edge preference: fall back to corner i's.
-  return l2 > 1e-24 ? h * (1.0 / std::sqrt(l2)) : ni;
+  if (!(s2 > 1e-24)) return ni;
+  // A reflection keeps the length (|h| = |s|): h / |h| = s / |s| - d (2 d·s / (|d|² |s|)),
+  // both factors from one division.
+  if (!(d2 > 0.0)) return s * (1.0 / std::sqrt(s2));
+  const double r = 1.0 / (d2 * std::sqrt(s2));
+  return s * (d2 * r) - d * (2.0 * glm::dot(d, s) * r);
 }
 
 inline PnCurve pn_edge_curve(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb) {
@@ -105,11 +109,13 @@ inline PnBorderSums pn_border_sums(const Vec3& pa, const Vec3& na, const Vec3& p
   const double da = glm::dot(d, na), db = glm::dot(d, nb);
   PnBorderSums s;
   s.inner = pa + pb - (na * da - nb * db) * (1.0 / 3.0);
+  // The normal as pn_edge_normal computes it, with d·(na + nb) = da + db.
   const double d2 = glm::dot(d, d);
-  Vec3 h = na + nb;
-  if (d2 > 0.0) h -= d * (2.0 * (da + db) / d2);
-  const double l2 = glm::dot(h, h);
-  s.nm = l2 > 1e-24 ? h * (1.0 / std::sqrt(l2)) : na;
+  const Vec3 sum = na + nb;
+  const double s2 = glm::dot(sum, sum);
+  const double d2_or_1 = d2 > 0.0 ? d2 : 1.0;
+  const double r = 1.0 / (d2_or_1 * std::sqrt(s2));
+  s.nm = s2 > 1e-24 ? sum * (d2_or_1 * r) - d * (2.0 * (da + db) * r) : na;
   return s;
 }
 

@@ -64,13 +64,18 @@ int constrain_elongated_edges(const ClothModel& model, double max_stretch, int i
 }
 
 KINEDYN_FMA_CLONES double max_edge_stretch(const ClothModel& model, const std::vector<Vec3>& x) {
-  double worst = 0.0;
+  // The largest |d|² / L² found by comparing cross products (|d|² L_best² > |d_best|² L²),
+  // one square root and division at the end instead of one per edge: the divider is what
+  // the frame waits for (docs/cloth.md, sixth pass).
+  double best_len2 = 0.0, best_rest2 = 1.0;
   const ClothEdge* edges = model.edges.data();
   const Vec3* xp = x.data();
-  for (int k = 0; k < model.edge_count(); ++k)
-    worst =
-        std::max(worst, glm::length(xp[edges[k].v[1]] - xp[edges[k].v[0]]) / edges[k].rest_length);
-  return worst;
+  for (int k = 0; k < model.edge_count(); ++k) {
+    const Vec3 d = xp[edges[k].v[1]] - xp[edges[k].v[0]];
+    const double len2 = glm::dot(d, d), rest2 = edges[k].rest_length * edges[k].rest_length;
+    if (len2 * best_rest2 > best_len2 * rest2) best_len2 = len2, best_rest2 = rest2;
+  }
+  return std::sqrt(best_len2 / best_rest2);
 }
 
 }  // namespace kinedyn
