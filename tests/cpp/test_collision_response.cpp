@@ -281,6 +281,7 @@ TEST(GroundContact, AFallingFigureIsStoppedWithFrictionWithinTheCone) {
     f.state.root_angular_velocity = Vec3(u(rng), u(rng), u(rng));
     f.update();
     std::vector<CollisionFigure> refs{f.ref()};
+    const Kinematics before = f.kin;
     pipeline.step(refs);
     ASSERT_GE(pipeline.contacts().size(), 1u);
     EXPECT_GE(test::lowest_capsule_surface(f), -1e-3);  // the spec: nothing below −1 mm
@@ -297,7 +298,11 @@ TEST(GroundContact, AFallingFigureIsStoppedWithFrictionWithinTheCone) {
                  glm::length(tangential) > s.ground_friction * c.normal_impulse * (1.0 - 1e-9);
       largest_normal_impulse = std::max(largest_normal_impulse, c.normal_impulse);
       // The contacts no longer move into the floor (e = 0).
-      const Vec3 v = point_velocity(f.kin, c.segment_a, c.point + pipeline.correction(0));
+      // The contact's material point where the step left it: the free figure was taken out of
+      // the floor through its joints (ground_depenetration.hpp), then translated.
+      const int sg = c.segment_a;
+      const Vec3 local = glm::transpose(before.rotation[sg]) * (c.point - before.origin[sg]);
+      const Vec3 v = point_velocity(f.kin, sg, f.kin.origin[sg] + f.kin.rotation[sg] * local);
       if (c.normal_impulse > 0.0) {
         EXPECT_GT(v.y, -0.01) << "trial " << trial;
       }

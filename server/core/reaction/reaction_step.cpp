@@ -146,13 +146,17 @@ bool action_over(const ReactionCharacter& c) {
 constexpr double kRestTimeoutSpeed = 2.0;  // m/s
 
 /// A fallen figure at rest: its root and joints hardly move (or it has lain long enough).
+/// Judged on the velocities its step started from (CharacterSimulation::start_*: what the
+/// floor's contacts left), not those it ended with: a free-flight step ends with gravity's
+/// g·dt = 0.33 m/s on the whole body, over rest_speed, so a lying figure was never at rest
+/// before rest_timeout.
 bool at_rest(const ReactionSettings& s, const CharacterSimulation& sim, double down_time) {
   const BodyState& b = sim.body;
   if (down_time >= s.rest_timeout && glm::length(b.root_linear_velocity) < kRestTimeoutSpeed)
     return true;
-  const double qd = b.qd.size() ? b.qd.cwiseAbs().maxCoeff() : 0.0;
-  return glm::length(b.root_linear_velocity) < s.rest_speed &&
-         glm::length(b.root_angular_velocity) < s.rest_rate && qd < s.rest_joint_rate;
+  return glm::length(sim.start_linear_velocity) < s.rest_speed &&
+         glm::length(sim.start_angular_velocity) < s.rest_rate &&
+         sim.start_max_joint_rate < s.rest_joint_rate;
 }
 
 /// The midpoint of the feet's segment origins (world) in kinematics `k`.

@@ -293,6 +293,9 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
                    CharacterSimulation& sim, SimulationWorkspace& ws) {
   const double dt = settings.dt, t = sim.motion_time;
   ws.final_mass_matrix = false;
+  sim.start_linear_velocity = sim.body.root_linear_velocity;
+  sim.start_angular_velocity = sim.body.root_angular_velocity;
+  sim.start_max_joint_rate = sim.body.qd.size() ? sim.body.qd.cwiseAbs().maxCoeff() : 0.0;
   // One Kinematics for the whole step (kinematics_cache.hpp): the anchors, tracking, inverse
   // dynamics, the ZMP and the mass matrix all see the same state, whose positions and
   // velocities are computed once (and not at all when the last step's support hold left them).

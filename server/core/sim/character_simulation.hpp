@@ -86,6 +86,13 @@ struct CharacterSimulation {
   // action starts (the world's step clears it) or the figure leaves the ground.
   bool lying = false;
   long velocity_bound_hits = 0;  // free-flight velocity bounds applied (SimulationSettings)
+  // How fast the figure moved when its last step began (after that tick's impulses): the state
+  // the collision stage left it in.  A figure lying on the floor is judged at rest by these
+  // (the reaction generator, 3.5.2): at the end of a free-flight step gravity has just given
+  // its whole body g·dt = 0.33 m/s downward, which only the floor's contacts, after the step,
+  // take away again.
+  Vec3 start_linear_velocity{0.0}, start_angular_velocity{0.0};  // the root's
+  double start_max_joint_rate = 0.0;                             // max |q̇|, rad/s
 };
 
 struct SimulationWorkspace {

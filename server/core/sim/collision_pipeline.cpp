@@ -9,6 +9,7 @@
 #include "core/common/error.hpp"
 #include "core/sim/collision_detection.hpp"
 #include "core/sim/ground_contact.hpp"
+#include "core/sim/ground_depenetration.hpp"
 #include "core/sim/point_jacobian.hpp"
 
 namespace kinedyn {
@@ -330,13 +331,18 @@ double CollisionPipeline::bracing(std::span<const CollisionFigure> figures, int 
   // striking limb does not: braced to the ground it would hit with the whole body's mass
   // (a punch's effective mass is its arm's, a few kg).
   const Model& m = *figures[i].model;
+  // A free figure on the floor braces against it (CollisionSettings::ground_joint_impedance).
+  double brace = 0.0;
   for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
     const Contact& c = contacts_[contact_index_[u]];
-    if (c.figure_b == kGround) continue;
+    if (c.figure_b == kGround) {
+      if (figures[i].support.count == 0) brace = std::max(brace, settings_.ground_joint_impedance);
+      continue;
+    }
     if (trunk_segment(m, c.figure_a == i ? c.segment_a : c.segment_b))
-      return settings_.impact.joint_impedance;
+      brace = std::max(brace, settings_.impact.joint_impedance);
   }
-  return 0.0;
+  return brace;
 }
 
 void CollisionPipeline::tip_struck_figures(std::span<const CollisionFigure> figures) {
@@ -375,6 +381,34 @@ void CollisionPipeline::tip_struck_figures(std::span<const CollisionFigure> figu
   }
 }
 
+void CollisionPipeline::depenetrate_free_figures(std::span<const CollisionFigure> figures,
+                                                 ParallelRunner* runner) {
+  bool own_inertias = true;
+  for (int i : involved_list_) own_inertias = own_inertias && figures[i].inertia != nullptr;
+  const int ni = static_cast<int>(involved_list_.size());
+  auto one = [&](int u) {
+    const int i = involved_list_[u];
+    const CollisionFigure& f = figures[i];
+    if (f.support.count > 0) return;  // a standing figure's feet hold it (collision_solver.hpp)
+    // velocities_[i] is free: the state has taken its velocities.
+    Eigen::VectorXd& dx = velocities_[i];
+    if (!ground_depenetration(*f.model, *f.state, contacts_, rows_, contact_indices(i), i,
+                              settings_.iterations, dx))
+      return;
+    if (!dx.allFinite()) return;
+    const Model& m = *f.model;
+    displace_state(m, dx, *f.state);
+    // Its capsules where it now is, for the translation that follows (the figure's own
+    // workspace, free until its next step; the shared one of its model when it has none).
+    Kinematics& kin = f.inertia ? f.inertia->dynamics.kin : inverse_inertia_for(m).dynamics.kin;
+    forward_kinematics(m, *f.state, kin);
+    pose_capsules(m, kin,
+                  std::span<WorldCapsule>(capsules_.data() + first_capsule_[i],
+                                          first_capsule_[i + 1] - first_capsule_[i]));
+  };
+  for_each_index(own_inertias ? runner : nullptr, ni, one);
+}
+
 void CollisionPipeline::step(std::span<const CollisionFigure> figures, ParallelRunner* runner) {
   detect(figures, runner);
   const int nf = static_cast<int>(figures.size());
@@ -384,7 +418,10 @@ void CollisionPipeline::step(std::span<const CollisionFigure> figures, ParallelR
   for (int i : involved_list_)
     if (velocities_[i].allFinite()) set_generalized_velocity(velocities_[i], *figures[i].state);
   tip_struck_figures(figures);
-  // 5. Positional correction.
+  // 5. Positional correction: a free figure is first taken out of the floor through its own
+  // inverse inertia (ground_depenetration.hpp), then whole figures are translated apart and
+  // off the floor (what is left of that, and figures against figures).
+  depenetrate_free_figures(figures, runner);
   correction_figures_.resize(nf);
   for (int i = 0; i < nf; ++i) {
     const CollisionFigure& f = figures[i];

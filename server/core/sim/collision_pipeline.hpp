@@ -14,7 +14,9 @@
 //     A standing figure struck by another whose impulse its soles cannot hold tips about the
 //     support polygon's edge (impulse_tipping.hpp): its velocities keep the held part, and
 //     tipping(i) reports the rotation for its simulator to carry on;
-//  5. positional correction: figures are translated apart and off the floor
+//  5. positional correction: a free figure (no supporting feet) in the floor is first taken
+//     out of it through its own inverse inertia, its root and joints displaced
+//     (ground_depenetration.hpp); then figures are translated apart and off the floor
 //     (collision_position_correction.hpp); the states' root positions move.
 //
 // Deterministic: the contact list follows the broad phase's sorted pairs and the segments'
@@ -74,8 +76,10 @@ class CollisionPipeline {
   void detect(std::span<const CollisionFigure> figures, ParallelRunner* runner = nullptr);
 
   /// All stages.  Changes the velocities of figures in contact and translates their roots; the
-  /// figures' kinematics are then stale by correction(i) (rotations unchanged): rerun
-  /// forward_kinematics, or add the correction to the origins.  With a `runner`, the work of
+  /// figures' kinematics are then stale by correction(i) (rotations unchanged), and those of
+  /// free figures touching the floor by their depenetration (root and joint angles displaced):
+  /// rerun forward_kinematics (adding the correction to the origins suffices for a figure with
+  /// support or without ground contacts).  With a `runner`, the work of
   /// separate figures (posing their capsules, preparing their inverse inertias and contact
   /// rows) and of separate islands of contacts (collision_solver.hpp, solve_contact_set) runs
   /// on its threads; the results are bitwise those without one.
@@ -105,6 +109,7 @@ class CollisionPipeline {
   void solve(ParallelRunner* runner);
   int island_of(int figure);
   void tip_struck_figures(std::span<const CollisionFigure> figures);
+  void depenetrate_free_figures(std::span<const CollisionFigure> figures, ParallelRunner* runner);
   double bracing(std::span<const CollisionFigure> figures, int figure) const;
 
   CollisionSettings settings_;

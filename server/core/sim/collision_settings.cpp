@@ -31,6 +31,7 @@ void CollisionSettings::validate() const {
   check_count("collision.iterations", iterations, 1, 1000);
   check_count("collision.position_passes", position_passes, 1, 1000);
   check_range("collision.contact_margin", contact_margin, 0.0, 1.0);
+  check_range("collision.ground_joint_impedance", ground_joint_impedance, 0.0, 1e6);
   impact.validate();
 }
 

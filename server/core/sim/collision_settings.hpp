@@ -34,7 +34,13 @@ struct CollisionSettings {
   // Surfaces closer than this count as touching (found, though no impulse acts while they
   // separate), so a contact that was corrected to zero depth is still seen next step.
   double contact_margin = 0.002;  // m, [0, 1]
-  ImpactSupport impact;           // impacts between figures on a standing one (impulse_tipping.hpp)
+  // A free figure (fallen, thrown) against the floor (ground_depenetration.hpp, docs/reactions.md
+  // "Session 8: fallen figures come to rest").  Its joints resist the floor's impulses as a
+  // braced figure's resist a push (ImpactSupport::joint_impedance): its muscles are tracking a
+  // posture, so a hand that lands stops the arm and the body behind it, instead of the light
+  // hand alone folding back while the trunk falls on.  [0, 1e6]
+  double ground_joint_impedance = 1.0;
+  ImpactSupport impact;  // impacts between figures on a standing one (impulse_tipping.hpp)
 
   void validate() const;
 };

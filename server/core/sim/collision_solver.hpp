@@ -60,6 +60,7 @@ struct ContactRow {
   double target = 0.0;                     // b, the normal velocity asked for
   Eigen::Vector3d impulse{0.0, 0.0, 0.0};  // accumulated P on A
   bool active = false;
+  double lift = 0.0;  // position impulse of ground_depenetration (ground_depenetration.hpp)
 };
 
 /// Runs the sweeps; writes each contact's normal_velocity (before), normal_impulse and impulse,
