@@ -110,7 +110,7 @@ class CollisionPipeline {
   int island_of(int figure);
   void tip_struck_figures(std::span<const CollisionFigure> figures);
   void depenetrate_free_figures(std::span<const CollisionFigure> figures, ParallelRunner* runner);
-  double bracing(std::span<const CollisionFigure> figures, int figure) const;
+  Bracing bracing(std::span<const CollisionFigure> figures, int figure) const;
 
   CollisionSettings settings_;
   BroadPhase broad_;
