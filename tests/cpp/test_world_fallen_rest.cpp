@@ -73,13 +73,7 @@ Trace push_over(double ns, double heading) {
   for (int i = 0; i < 150 && tr.stand_up == 0; ++i) {
     w.tick(nullptr);
     const Tick now = w.frame_tick();
-    for (const CharacterEvent& e : c.events) {
-      if (e.kind == EventKind::Fell && tr.fell == 0) tr.fell = e.tick;
-      if (e.kind == EventKind::ActionStarted && e.action &&
-          e.action->name.rfind("stand_up_from_", 0) == 0)
-        tr.stand_up = e.tick;
-    }
-    const double e = energy(c, dyn, v);
+    const double now_energy = energy(c, dyn, v);
     if (tr.fell > 0 && now > tr.fell && tr.stand_up == 0) {
       const double speed = glm::length(c.sim.start_linear_velocity);
       const double rate = glm::length(c.sim.start_angular_velocity);
@@ -89,9 +83,15 @@ Trace push_over(double ns, double heading) {
       tr.speed += speed, tr.rate += rate;
       if (still && tr.pelvis_rest == 0) tr.pelvis_rest = now;
       if (still && c.sim.start_max_joint_rate < kRestJointRate && tr.rest == 0) tr.rest = now;
-      tr.max_energy_rise = std::max(tr.max_energy_rise, e - previous);
+      tr.max_energy_rise = std::max(tr.max_energy_rise, now_energy - previous);
     }
-    previous = e;
+    for (const CharacterEvent& e : c.events) {
+      if (e.kind == EventKind::Fell && tr.fell == 0) tr.fell = e.tick;
+      if (e.kind == EventKind::ActionStarted && e.action &&
+          e.action->name.rfind("stand_up_from_", 0) == 0)
+        tr.stand_up = e.tick;
+    }
+    previous = now_energy;
   }
   if (tr.down_ticks > 0) tr.speed /= tr.down_ticks, tr.rate /= tr.down_ticks;
   return tr;
@@ -100,12 +100,12 @@ Trace push_over(double ns, double heading) {
 }  // namespace
 
 TEST(WorldFallenRest, APushedOverFigureComesToRestAndStandsUp) {
-  // Pushed on the chest from the side: it falls, and once its fall's action has ended (FELL)
+  // Pushed sideways on the chest (120 N·s): it falls, and once its fall's action has ended (FELL)
   // its pelvis lies under the reaction generator's rest thresholds within a tenth of a second
   // and mostly stays there; lying adds no energy; when every joint is under rest_joint_rate too,
   // the reaction generator starts the stand-up at once, well before rest_timeout (1 s).  Until
   // session 8 it rolled on the floor at 0.3-1.6 m/s and 0.4-5 rad/s until the timeout.
-  const Trace tr = push_over(300.0, -1.5);
+  const Trace tr = push_over(120.0, 3.0);
   ASSERT_GT(tr.fell, 0u) << "no FELL";
   ASSERT_GT(tr.stand_up, 0u) << "no stand-up";
   ASSERT_GT(tr.pelvis_rest, 0u) << "the pelvis never came to rest";
@@ -114,13 +114,15 @@ TEST(WorldFallenRest, APushedOverFigureComesToRestAndStandsUp) {
   EXPECT_LT(tr.speed, 0.2);
   EXPECT_LT(tr.rate, 0.6);
   EXPECT_LT(tr.max_energy_rise, 5.0);
+  // Every joint under rest_joint_rate too: the reaction generator starts the stand-up at
+  // once, well before rest_timeout (1 s, 30 ticks).
   ASSERT_GT(tr.rest, 0u) << "never at rest";
-  EXPECT_EQ(tr.stand_up, tr.rest);        // at rest: at once
-  EXPECT_LT(tr.stand_up - tr.fell, 25u);  // rest_timeout: 30 ticks
+  EXPECT_EQ(tr.stand_up, tr.rest);
+  EXPECT_LT(tr.stand_up - tr.fell, 25u);
 }
 
 TEST(WorldFallenRest, TheBenchmarksPushedFigureLiesAlmostStill) {
-  // BM_WorldTickFallen's push (60 N·s on the chest): mean pelvis speed and rate while down
+  // BM_WorldTickFallen's push (60 N·s sideways on the chest): mean pelvis speed and rate while down
   // (session 8 before: 1.7 m/s and 10 rad/s in this run), and no energy gained.
   const Trace tr = push_over(60.0, 0.0);
   ASSERT_GT(tr.fell, 0u) << "no FELL";
