@@ -88,7 +88,9 @@ def test_a_fallen_figure_comes_to_rest_then_stands_up_and_stays_up():
     started = [(e["tick"], e["action"]) for e in events if e["kind"] == "action_started"]
     reaction_ticks = [e["tick"] for e in events if e["kind"] == "reaction_started"]
     assert started[0] == (reaction_ticks[0], "fall_backward")
-    assert [a for _, a in started][:2] == ["fall_backward", "stand_up_from_back"]
+    # The stand-up of the side it lies on: thrown this hard it tumbles and lands face down
+    # (since session 8: stand_up_from_front; it landed on its back before).
+    assert [a for _, a in started][:2] == ["fall_backward", "stand_up_from_front"]
     assert min(heights) < 0.3
     # ... then, at rest, its stand-up with the ground holding it (the lying regime) ...
     first_lying = regimes.index("lying")

@@ -338,7 +338,7 @@ Bracing CollisionPipeline::bracing(std::span<const CollisionFigure> figures, int
   for (int u = contact_start_[i]; u < contact_start_[i + 1]; ++u) {
     const Contact& c = contacts_[contact_index_[u]];
     if (c.figure_b == kGround) {
-      if (figures[i].support.count == 0)
+      if (figures[i].support.count == 0 && figures[i].fallen)
         b.joints = std::max(b.joints, settings_.ground_joint_impedance);
       continue;
     }
@@ -400,7 +400,8 @@ void CollisionPipeline::depenetrate_free_figures(std::span<const CollisionFigure
   auto one = [&](int u) {
     const int i = involved_list_[u];
     const CollisionFigure& f = figures[i];
-    if (f.support.count > 0) return;  // a standing figure's feet hold it (collision_solver.hpp)
+    // A standing figure's feet hold it (collision_solver.hpp); see CollisionFigure::fallen.
+    if (f.support.count > 0 || !f.fallen) return;
     // velocities_[i] is free: the state has taken its velocities.
     Eigen::VectorXd& dx = velocities_[i];
     if (!ground_depenetration(*f.model, *f.state, contacts_, rows_, contact_indices(i), i,

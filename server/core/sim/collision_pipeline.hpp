@@ -56,6 +56,11 @@ struct CollisionFigure {
   // simulator's of the state it ended its step in, mass_matrix_rotation.hpp): the stage does not
   // compute it again.  Only for a figure without support (a free body).
   bool inertia_has_mass_matrix = false;
+  // Fallen (CharacterSimulation::fell): without support it lies on the floor, braced against it
+  // and taken out of it through its joints (CollisionSettings::ground_joint_impedance,
+  // ground_depenetration.hpp).  A figure off its feet for a moment (an impulse, a thrown one
+  // not yet fallen) meets the floor on free joints and is lifted whole.
+  bool fallen = false;
 };
 
 class CollisionPipeline {

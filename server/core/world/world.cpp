@@ -191,6 +191,7 @@ void World::collide() {
     // impulse responses are prepared in parallel.
     f.inertia = &c.ws.inverse_inertia;
     f.inertia_has_mass_matrix = c.collision_mass_matrix;
+    f.fallen = c.sim.fell;
     int segs[SupportingSegments::kMax];
     const int ns = supporting_segments(*c.model, c.sim, segs, SupportingSegments::kMax);
     for (int i = 0; i < ns; ++i) f.support.add(segs[i]);
