@@ -13,13 +13,13 @@ void place_attached(const ClothModel& model, double frame_dt, double s, std::vec
   for (size_t k = 0; k < model.attachments.size(); ++k) {
     const int p = model.attachments[k].particle;
     x[p] = ws.pin_begin[k] + (ws.pin_end[k] - ws.pin_begin[k]) * s;
-    v[p] = (ws.pin_end[k] - ws.pin_begin[k]) / frame_dt;
+    v[p] = (ws.pin_end[k] - ws.pin_begin[k]) * (1.0 / frame_dt);
   }
 }
 
 }  // namespace
 
-KINEDYN_AVX_CLONES void integrate_substep(const ClothModel& model, const ClothStepSettings& st,
+KINEDYN_FMA_CLONES void integrate_substep(const ClothModel& model, const ClothStepSettings& st,
                                           double s0, double s1, ClothState& s, ClothWorkspace& ws) {
   const int n = model.particle_count();
   const double h = (s1 - s0) * st.frame_dt;

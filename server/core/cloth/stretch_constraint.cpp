@@ -21,7 +21,7 @@ void build_stretch_limits(const ClothModel& model, double max_stretch, StretchLi
 
 // The model is not read: `limits` were built from it (build_stretch_limits) and carry each
 // edge's ends, limit and inverse-mass shares.
-KINEDYN_AVX_CLONES int constrain_elongated_edges(const ClothModel& /*model*/,
+KINEDYN_FMA_CLONES int constrain_elongated_edges(const ClothModel& /*model*/,
                                                  const StretchLimits& limits, int iterations,
                                                  std::vector<Vec3>& x, std::vector<Vec3>& v) {
   // Raw pointers: the stores into x and v cannot then make the compiler reload the model's
@@ -63,14 +63,19 @@ int constrain_elongated_edges(const ClothModel& model, double max_stretch, int i
   return constrain_elongated_edges(model, limits, iterations, x, v);
 }
 
-KINEDYN_AVX_CLONES double max_edge_stretch(const ClothModel& model, const std::vector<Vec3>& x) {
-  double worst = 0.0;
+KINEDYN_FMA_CLONES double max_edge_stretch(const ClothModel& model, const std::vector<Vec3>& x) {
+  // The largest |d|² / L² found by comparing cross products (|d|² L_best² > |d_best|² L²),
+  // one square root and division at the end instead of one per edge: the divider is what
+  // the frame waits for (docs/cloth.md, sixth pass).
+  double best_len2 = 0.0, best_rest2 = 1.0;
   const ClothEdge* edges = model.edges.data();
   const Vec3* xp = x.data();
-  for (int k = 0; k < model.edge_count(); ++k)
-    worst =
-        std::max(worst, glm::length(xp[edges[k].v[1]] - xp[edges[k].v[0]]) / edges[k].rest_length);
-  return worst;
+  for (int k = 0; k < model.edge_count(); ++k) {
+    const Vec3 d = xp[edges[k].v[1]] - xp[edges[k].v[0]];
+    const double len2 = glm::dot(d, d), rest2 = edges[k].rest_length * edges[k].rest_length;
+    if (len2 * best_rest2 > best_len2 * rest2) best_len2 = len2, best_rest2 = rest2;
+  }
+  return std::sqrt(best_len2 / best_rest2);
 }
 
 }  // namespace kinedyn

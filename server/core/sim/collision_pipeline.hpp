@@ -14,7 +14,9 @@
 //     A standing figure struck by another whose impulse its soles cannot hold tips about the
 //     support polygon's edge (impulse_tipping.hpp): its velocities keep the held part, and
 //     tipping(i) reports the rotation for its simulator to carry on;
-//  5. positional correction: figures are translated apart and off the floor
+//  5. positional correction: a free figure (no supporting feet) in the floor is first taken
+//     out of it through its own inverse inertia, its root and joints displaced
+//     (ground_depenetration.hpp); then figures are translated apart and off the floor
 //     (collision_position_correction.hpp); the states' root positions move.
 //
 // Deterministic: the contact list follows the broad phase's sorted pairs and the segments'
@@ -54,6 +56,11 @@ struct CollisionFigure {
   // simulator's of the state it ended its step in, mass_matrix_rotation.hpp): the stage does not
   // compute it again.  Only for a figure without support (a free body).
   bool inertia_has_mass_matrix = false;
+  // Fallen (CharacterSimulation::fell): without support it lies on the floor, braced against it
+  // and taken out of it through its joints (CollisionSettings::ground_joint_impedance,
+  // ground_depenetration.hpp).  A figure off its feet for a moment (an impulse, a thrown one
+  // not yet fallen) meets the floor on free joints and is lifted whole.
+  bool fallen = false;
 };
 
 class CollisionPipeline {
@@ -74,8 +81,10 @@ class CollisionPipeline {
   void detect(std::span<const CollisionFigure> figures, ParallelRunner* runner = nullptr);
 
   /// All stages.  Changes the velocities of figures in contact and translates their roots; the
-  /// figures' kinematics are then stale by correction(i) (rotations unchanged): rerun
-  /// forward_kinematics, or add the correction to the origins.  With a `runner`, the work of
+  /// figures' kinematics are then stale by correction(i) (rotations unchanged), and those of
+  /// free figures touching the floor by their depenetration (root and joint angles displaced):
+  /// rerun forward_kinematics (adding the correction to the origins suffices for a figure with
+  /// support or without ground contacts).  With a `runner`, the work of
   /// separate figures (posing their capsules, preparing their inverse inertias and contact
   /// rows) and of separate islands of contacts (collision_solver.hpp, solve_contact_set) runs
   /// on its threads; the results are bitwise those without one.
@@ -105,6 +114,7 @@ class CollisionPipeline {
   void solve(ParallelRunner* runner);
   int island_of(int figure);
   void tip_struck_figures(std::span<const CollisionFigure> figures);
+  void depenetrate_free_figures(std::span<const CollisionFigure> figures, ParallelRunner* runner);
   Bracing bracing(std::span<const CollisionFigure> figures, int figure) const;
 
   CollisionSettings settings_;
