@@ -1,69 +1,18 @@
 // Nothing allocates on the per-tick path (DESIGN.md): steps of the collision stage on a crowd
 // that keeps colliding (figures against figures, falling figures against the floor, supported
 // figures), and external impulses, with every heap allocation counted.  This binary replaces
-// malloc (glibc's documented replacement by interposition, forwarding to glibc's own
-// allocator), so Eigen's allocations are counted as well as operator new's (which calls
+// malloc (malloc_counter.hpp: glibc's documented replacement by interposition, forwarding to
+// glibc's own allocator), so Eigen's allocations are counted as well as operator new's (which calls
 // malloc).  Under AddressSanitizer, which owns malloc, the replacement is left out and the test
 // only checks the behaviour.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cerrno>
 #include <cstddef>
 #include <random>
 
 #include "core/sim/impulse_response.hpp"
+#include "malloc_counter.hpp"
 #include "test_collision_scenes.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-inline void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kCounting = false;
-#else
-constexpr bool kCounting = true;
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  count();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void free(void* p) { __libc_free(p); }
-void* memalign(std::size_t alignment, std::size_t n) {
-  count();
-  return __libc_memalign(alignment, n);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t n) {
-  count();
-  return __libc_memalign(alignment, n);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
-  count();
-  void* p = __libc_memalign(alignment, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}
-#endif
 
 using namespace kinedyn;
 
@@ -107,20 +56,18 @@ TEST(CollisionAllocation, SteadyStepsAndImpulsesAllocateNothing) {
   size_t most_contacts = 0;
   for (int step = 0; step < 16; ++step) {
     for (test::SceneFigure& f : crowd) integrate(f, dt);
-    g_allocations = 0;
-    g_counting = true;
-    pipeline.step(refs);
-    test::SceneFigure& hit = crowd[step % crowd.size()];
-    forward_kinematics(m, hit.state, hit.kin);
-    const int chest = m.find_segment("chest");
-    apply_impulse(m, hit.state, nullptr, chest, hit.kin.origin[chest], Vec3(0.0, 0.0, 5.0),
-                  hit.support, ImpulseLimits{}, inv);
-    g_counting = false;
-    allocations += g_allocations;
+    allocations += allocations_in([&] {
+      pipeline.step(refs);
+      test::SceneFigure& hit = crowd[step % crowd.size()];
+      forward_kinematics(m, hit.state, hit.kin);
+      const int chest = m.find_segment("chest");
+      apply_impulse(m, hit.state, nullptr, chest, hit.kin.origin[chest], Vec3(0.0, 0.0, 5.0),
+                    hit.support, ImpulseLimits{}, inv);
+    });
     most_contacts = std::max(most_contacts, pipeline.contacts().size());
   }
   EXPECT_GT(most_contacts, 30u);  // a crowd that really collides
-  if (kCounting) {
+  if (kMallocCounting) {
     EXPECT_EQ(allocations, 0);
   }
   for (const test::SceneFigure& f : crowd) {
@@ -131,13 +78,14 @@ TEST(CollisionAllocation, SteadyStepsAndImpulsesAllocateNothing) {
 
 TEST(CollisionAllocation, TheCounterSeesEigenAndVectorAllocations) {
   // The counting itself works (else the test above could not fail).
-  if (!kCounting) GTEST_SKIP() << "AddressSanitizer owns malloc";
-  g_allocations = 0;
-  g_counting = true;
-  Eigen::VectorXd v(1000);
-  std::vector<int> w(10);
-  g_counting = false;
-  EXPECT_GE(g_allocations.load(), 2);
+  if (!kMallocCounting) GTEST_SKIP() << "AddressSanitizer owns malloc";
+  Eigen::VectorXd v;
+  std::vector<int> w;
+  EXPECT_GE(allocations_in([&] {
+              v.resize(1000);
+              w.resize(10);
+            }),
+            2);
   v.setZero();
   EXPECT_EQ(v.sum() + w.size(), 10.0);
 }
