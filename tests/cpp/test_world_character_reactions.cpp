@@ -3,41 +3,17 @@
 // step, a harder one the fall backward, and the events carry the reaction's kind.
 #include <gtest/gtest.h>
 
-#include "core/world/action_libraries.hpp"
-#include "core/world/character_reactions.hpp"
-#include "test_helpers.hpp"
+#include "world_character_fixture.hpp"
 
 namespace kinedyn::world {
 namespace {
 
-struct Fixture {
-  std::shared_ptr<const Model> model = std::make_shared<const Model>(test::humanoid());
-  ActionLibraries libraries{test::source_path("data")};
-  std::shared_ptr<synth::SharedActionLibrary> lib = libraries.for_model(model);
-  PreparedReactions prepared = prepared_reactions(*lib->current());
-  CharacterSynth cs{*model, lib->current()->find("still"), lib->current()->longest_action()};
-  CharacterSimulation sim{*model};
-  SimulationWorkspace ws{*model};
-  CharacterReactions reactions{*model};
-  SimulationSettings settings;
-  Kinematics kin{*model};
-  std::vector<CharacterEvent> events;
-
-  /// Ticks as the world runs them: synthesizer, simulator, reactions; a push on the pelvis
-  /// from the front before tick `push_tick`.
+struct Fixture : WorldCharacterFixture {
+  /// `ticks` ticks; a push on the pelvis from the front before tick `push_tick`.
   void run(int ticks, int push_tick, double push_ns) {
-    for (Tick t = 1; t <= static_cast<Tick>(ticks); ++t) {
-      if (t == static_cast<Tick>(push_tick)) {
-        forward_kinematics(*model, sim.body, kin);
-        update_anchors(*model, synth::target_motion(cs.state), sim.motion_time, kin, sim.tracking);
-        const int pelvis = model->find_segment("pelvis");
-        apply_external_impulse(*model, sim, pelvis, world_point(kin, pelvis, Vec3(0.0, 0.0, 0.12)),
-                               Vec3(0.0, 0.0, -push_ns), ws);
-      }
-      step_character_synth(*model, cs, nullptr, 0, sim.motion_time, 1, t, events);
-      simulate_step(*model, synth::target_motion(cs.state), settings, sim, ws);
-      step_character_reactions(*model, &prepared, settings.dt, sim, ws, cs, reactions, 1, t,
-                               events);
+    for (int t = 1; t <= ticks; ++t) {
+      if (t == push_tick) push_pelvis(push_ns);
+      step();
     }
   }
   const CharacterEvent* first(EventKind k) const {
