@@ -12,6 +12,12 @@ if(KINEDYN_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${KINEDYN_CCACHE})
 endif()
 
+# Debug information as line tables only (-g1): enough for sanitizer and profiler stack traces
+# (file:line), a fifth of the disk.  Full -g made each test binary 60 MB (110 MB under ASan) and a
+# clean clone's three build trees ~10 GB; a CI run once failed linking them on a full disk.
+# Compile options come after CMAKE_CXX_FLAGS_<CONFIG> on the command line, so this -g1 wins.
+add_compile_options($<$<CONFIG:Debug,RelWithDebInfo>:-g1>)
+
 option(KINEDYN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(KINEDYN_PYTHON "Build the pybind11 module" ON)
 option(KINEDYN_BENCH "Build the Google Benchmark binaries" ON)
