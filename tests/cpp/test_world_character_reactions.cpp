@@ -59,16 +59,20 @@ TEST(WorldCharacterReactions, APushOnThePelvisStartsAProtectiveStep) {
 
 // Session 8: the step is one the dynamic control holds (3.5.1 with the connective action of
 // 3.4.3): its weight shift onto the base foot is slow enough for the ZMP, it lands and ends on
-// both feet, and the figure stands again without falling.  7 N·s on the pelvis moves it back
-// at 0.57 m/s (eq. 3.6); measured: the step (right foot) lasts 2.57 s, lands at 2.27 s.
-// Before session 8 the same push stepped with a 0.24 s weight shift, blended with still's root
-// over the whole step, and fell as the foot lifted.
-TEST(WorldCharacterReactions, AProtectiveStepIsHeldAndEndsOnBothFeet) {
+// both feet, and the figure stands again without falling.  Session 9: across eq. 3.6's band
+// (8–12 N·s on the pelvis move it back at 0.6–0.9 m/s), with the root tracked toward its
+// desired state at most 0.5 s ahead (TrackingOptions::max_root_horizon, the world's setting):
+// before, the pushed pelvis pitched forward at 4–5 rad/s toward a target at the step's end,
+// seconds away, and 8/12 N·s fell (measured: 12 N·s pushed before tick 11 fell at tick 73).
+class AProtectiveStep : public ::testing::TestWithParam<double> {};
+
+TEST_P(AProtectiveStep, IsHeldAndEndsOnBothFeet) {
   Fixture f;
-  f.run(110, 4, 7.0);
+  f.run(120, 11, GetParam());
   const CharacterEvent* e = f.first(EventKind::ReactionStarted);
   ASSERT_NE(e, nullptr);
   EXPECT_STREQ(e->detail, "protective_step");
+  EXPECT_EQ(e->tick, 11u);
   EXPECT_EQ(f.first(EventKind::Fell), nullptr);
   for (const CharacterEvent& ev : f.events)
     if (ev.kind == EventKind::ReactionStarted) {
@@ -84,7 +88,12 @@ TEST(WorldCharacterReactions, AProtectiveStepIsHeldAndEndsOnBothFeet) {
   const Vec3 right = f.sim.tracking.anchors[static_cast<int>(LimbId::RightLeg)].position;
   const Vec3 left = f.sim.tracking.anchors[static_cast<int>(LimbId::LeftLeg)].position;
   EXPECT_LT(right.z, left.z - 0.2);
+  // Standing still on them at the end (the pelvis at rest over the feet).
+  EXPECT_LT(glm::length(f.sim.body.root_linear_velocity), 0.05);
 }
+
+INSTANTIATE_TEST_SUITE_P(WorldCharacterReactions, AProtectiveStep,
+                         ::testing::Values(8.0, 10.0, 12.0));
 
 TEST(WorldCharacterReactions, AHarderPushStartsTheFallBackward) {
   Fixture f;

@@ -2,11 +2,13 @@
 // One character ticked as the world ticks it (synthesizer, simulator, reaction generator:
 // core/world/character_reactions.hpp), with the world's shipped action library and a push on
 // the pelvis from the front, for the tests of what a character does over a few ticks.
+#include <algorithm>
 #include <memory>
 #include <vector>
 
 #include "core/world/action_libraries.hpp"
 #include "core/world/character_reactions.hpp"
+#include "core/world/world_settings.hpp"
 #include "test_helpers.hpp"
 
 namespace kinedyn::world {
@@ -20,7 +22,8 @@ struct WorldCharacterFixture {
   CharacterSimulation sim{*model};
   SimulationWorkspace ws{*model};
   CharacterReactions reactions{*model};
-  SimulationSettings settings;
+  SimulationSettings settings = world_simulation_settings();  // the world's (until session 9: the
+                                                              // defaults, a stiffer end horizon)
   Kinematics kin{*model};
   std::vector<CharacterEvent> events;
   Tick tick = 0;
@@ -32,6 +35,8 @@ struct WorldCharacterFixture {
     ++tick;
     step_character_synth(*model, cs, requests, count, sim.motion_time, 1, tick, events);
     simulate_step(*model, synth::target_motion(cs.state), settings, sim, ws);
+    // The target's clock stops where it holds its final posture, as character_step.cpp does.
+    sim.motion_time = std::min(sim.motion_time, synth::motion_clock_limit(cs.state, cs.options));
     step_character_reactions(*model, &prepared, settings.dt, sim, ws, cs, reactions, 1, tick,
                              events);
   }

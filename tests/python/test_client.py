@@ -159,11 +159,14 @@ def test_spawn_act_push_show_in_the_stream(client):
     assert np.isfinite(pos2).all() and np.allclose(np.linalg.norm(rot2, axis=1), 1.0, atol=1e-5)
     # The push moved the figure: the chest went back along the impulse (world -z; about 10 cm
     # within 5 ticks), against the punch, whose forward direction (heading 0.5 rad) would carry
-    # it +z; then the tracking brought it back (within a few cm by 16 ticks).
+    # it +z; then the tracking brought it back (within a few cm by 16 ticks: measured 4.9 cm,
+    # coming back at 7 mm a tick, the pelvis within 1 mm of its target, the rest in the back's
+    # joints; under 3 cm before session 9 bounded the root's target point to 0.5 s ahead,
+    # TrackingOptions::max_root_horizon).
     chest_z = [
         skel.world_transforms(*fr.pose_of(me.character_id))[1][chest][2] for fr in [before, f, *during]
     ]
-    assert min(chest_z) - chest_z[0] < -0.05 and abs(chest_z[-1] - chest_z[0]) < 0.03, chest_z
+    assert min(chest_z) - chest_z[0] < -0.05 and abs(chest_z[-1] - chest_z[0]) < 0.06, chest_z
     stream.cancel()
     assert list(stream) == []  # a cancelled stream just ends
     client.close_world(world.world_id)

@@ -105,9 +105,10 @@ def test_fight_counts_every_tick_of_the_punchs_contacts():
 
 @pytest.mark.parametrize(
     "mode, kick_start, kick_end, slide_cm",
-    # Measured (session 8, 330 frames, no push): the kick is reached and plays to its end on
-    # the figure's feet; foot_slide_cm 0.61 (blend) and 0.49 (connect).
-    [("blend", 180, 288, 0.61), ("connect", 211, 321, 0.49)],
+    # Measured (330 frames, no push): the kick is reached and plays to its end on the figure's
+    # feet; foot_slide_cm 0.47 (blend) and 0.27 (connect) (session 8: 0.61 and 0.49, before the
+    # root's target point was bounded to 0.5 s ahead, TrackingOptions::max_root_horizon).
+    [("blend", 180, 288, 0.47), ("connect", 211, 321, 0.27)],
 )
 def test_transition_without_the_push_continues_into_the_kick(tmp_path, mode, kick_start, kick_end, slide_cm):
     out = tmp_path / mode
@@ -122,3 +123,27 @@ def test_transition_without_the_push_continues_into_the_kick(tmp_path, mode, kic
     assert (kick_start, "action_started", "kick") in kinds
     assert (kick_end, "action_finished", "kick") in kinds
     assert not [k for k in kinds if k[1] in ("reaction_started", "fell")]
+
+
+@pytest.mark.parametrize(
+    "mode, kick_start, kick_end, slide_cm",
+    # Measured (session 9, the scenario's defaults: 10 N·s on the pelvis from the front at frame
+    # 80, in the step forward's weight transfer): dynamic control holds the push (no reaction:
+    # eq. 3.6's |ṗ| stays under 0.5 m/s) and both modes continue into the kick at the ticks of
+    # the run without the push.  Before session 9 blend fell forward at 92 and connect backward
+    # at 105: the pelvis, pitched at 4.6 rad/s by the push, was tracked toward its rotation at
+    # the step's end (~2 s ahead) and pitched to 70°.  foot_slide_cm is under 1 only in connect.
+    [("blend", 180, 288, 2.13), ("connect", 211, 321, 0.24)],
+)
+def test_transition_with_the_push_continues_into_the_kick(tmp_path, mode, kick_start, kick_end, slide_cm):
+    out = tmp_path / mode
+    assert cli.main(["scenario", "transition", "--mode", mode, "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["reached_kick"] is True
+    assert m["rejected"] == []
+    assert m["foot_slide_cm"] == pytest.approx(slide_cm, abs=0.05)
+    kinds = [(e["tick"], e["kind"], e["detail"]) for e in m["events"]]
+    assert (80, "impulse_received", "pelvis") in kinds
+    assert (kick_start, "action_started", "kick") in kinds
+    assert (kick_end, "action_finished", "kick") in kinds
+    assert not [k for k in kinds if k[1] in ("fell", "fall")]

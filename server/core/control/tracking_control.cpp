@@ -17,10 +17,14 @@ constexpr int kFirstDofCoordinate = 6;
 constexpr double kFootTouchHeight = 0.02;  // m: a sole this close to the ground can be anchored
 
 /// The target time of an extremum coordinate: its next extremum, skipping ones closer than
-/// the minimum horizon (they would demand huge accelerations for a negligible gain).
-double target_time(const Clip& clip, int coordinate, double t, double min_horizon) {
+/// the minimum horizon (they would demand huge accelerations for a negligible gain), and no
+/// farther than `max_horizon` when that is > 0 (TrackingOptions::max_root_horizon: the desired
+/// state that far ahead is then the target point).
+double target_time(const Clip& clip, int coordinate, double t, double min_horizon,
+                   double max_horizon = 0.0) {
   double te = next_extremum(clip, coordinate, t);
   while (te - t < min_horizon && te < clip.t_total) te = next_extremum(clip, coordinate, te);
+  if (max_horizon > 0.0 && te - t > max_horizon) te = t + max_horizon;
   return te;
 }
 
@@ -153,7 +157,7 @@ void track_motion(const Model& model, const BodyState& state, const Clip& clip, 
   // 2. The root: each position coordinate to its own target point; the orientation to the
   // nearest of its three rotation coordinates' target points.
   for (int c = 0; c < 3; ++c) {
-    const double te = target_time(clip, c, t, o.min_horizon);
+    const double te = target_time(clip, c, t, o.min_horizon, o.max_root_horizon);
     double v, r, vn = 0.0, rn = 0.0;
     clip_coordinate_at(clip, c, te, v, r);
     if (o.law == TrackingLaw::Pd) clip_coordinate_at(clip, c, t + o.min_horizon, vn, rn);
@@ -162,7 +166,8 @@ void track_motion(const Model& model, const BodyState& state, const Clip& clip, 
   }
   double te_rot = clip.t_total;
   for (int c = 0; c < 3; ++c)
-    te_rot = std::min(te_rot, target_time(clip, kRootRotationCoordinate + c, t, o.min_horizon));
+    te_rot = std::min(te_rot, target_time(clip, kRootRotationCoordinate + c, t, o.min_horizon,
+                                          o.max_root_horizon));
   if (o.law == TrackingLaw::Pd) te_rot = t + o.min_horizon;
   sample_clip(clip, std::max(te_rot, t), ws.target);
   out.root_angular =

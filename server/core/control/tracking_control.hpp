@@ -26,6 +26,13 @@ struct TrackingOptions {
   double min_horizon = 1.0 / 30.0;     // s: a target point closer than this is passed over
   double end_horizon = 0.1;            // s: shortest horizon to the clip's end (then held)
   double limb_horizon = 0.1;           // s: look-ahead of constrained limbs' end and swivel
+  // s, 0: none.  The root's target point (position and rotation) is its next extremum (2.4.1)
+  // or the desired state this far ahead, whichever is nearer.  Eq. 2.6 takes the extremum
+  // "as long as the current state is close to the desired trajectory"; a root coordinate that
+  // is constant over an action (the steps' pelvis rotation) has its next extremum at the
+  // action's end, seconds away, and a Ferguson curve that long is a spring of 6/T² ≈ 1 s⁻²: a
+  // pelvis pushed into a 4.5 rad/s pitch kept pitching to 70° (docs/reactions.md, session 9).
+  double max_root_horizon = 0.0;
   double anchor_stiffness = 100.0;  // 1/s²: pull of a drifting supporting end back on its anchor
   double anchor_damping = 20.0;     // 1/s
 };

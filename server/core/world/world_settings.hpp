@@ -14,10 +14,15 @@ namespace kinedyn::world {
 /// lets the figure drift under small pushes), while the clock runs to the action's end (a clock
 /// stopped earlier leaves coordinates still moving there with their next target one step
 /// ahead, gains 6/dt², which Euler integration cannot hold: a punch tipped its own figure).
+/// The root's target point is never farther ahead than the same horizon (max_root_horizon): a
+/// pelvis off its desired motion mid-action is brought back as a held posture is, not over the
+/// seconds to its next extremum (measured, docs/reactions.md session 9: the transition's 10 N·s
+/// push pitched the pelvis to 70° and the figure fell; with it both modes reach the kick).
 inline constexpr double kEndHorizon = 0.5;
 inline SimulationSettings world_simulation_settings() {
   SimulationSettings s;
   s.tracking.end_horizon = kEndHorizon;
+  s.tracking.max_root_horizon = kEndHorizon;
   return s;
 }
 
