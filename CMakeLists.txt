@@ -88,6 +88,10 @@ foreach(src ${KINEDYN_TEST_SOURCES})
   target_compile_options(${name} PRIVATE ${KINEDYN_WARNINGS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+# The allocator trimmer is the server's (server/app), with the log it writes, in every build
+# (the sanitizer builds have no server).
+target_sources(test_allocator_trimmer PRIVATE ${CMAKE_SOURCE_DIR}/server/app/allocator_policy.cpp
+                                              ${CMAKE_SOURCE_DIR}/server/net/log.cpp)
 
 # ---- benchmarks -----------------------------------------------------------------------------
 if(KINEDYN_BENCH AND NOT KINEDYN_SANITIZE)

@@ -16,6 +16,7 @@ back — so that anything kept per character or per stream would show as growth.
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import math
 import multiprocessing
@@ -90,6 +91,33 @@ def memory_regions(pid: int) -> dict:
             elif head[0] == "Rss:" and kind:
                 out[kind] += int(head[1]) / 1024.0
     return {k: round(v, 2) if isinstance(v, float) else v for k, v in out.items()}
+
+
+def heap_report(log_lines, warmup_end_unix_s) -> dict:
+    """What the allocator holds, from the server's `malloc_heap` lines (mallinfo2 once a minute,
+    server/app/allocator_policy.cpp): `in_use_mb` is the live heap.  Resident memory that grows
+    while the live heap is flat is the allocator's (free pages kept, reserved pages first
+    written); a live heap that grows is memory the server holds on to."""
+    points = []
+    for line in log_lines:
+        if "event=malloc_heap" not in line:
+            continue
+        fields = dict(f.split("=", 1) for f in line.split()[1:] if "=" in f)
+        stamp = datetime.datetime.fromisoformat(line.split()[0].replace("Z", "+00:00")).timestamp()
+        points.append(
+            (stamp, float(fields["in_use_mb"]), float(fields["free_mb"]), float(fields["mmapped_mb"]))
+        )
+    steady = [p for p in points if p[0] >= warmup_end_unix_s]
+    if len(steady) < 2:
+        return {}
+    return {
+        "heap_in_use_mb_after_warmup": [steady[0][1], steady[-1][1]],
+        "heap_in_use_slope_mb_per_hour": round(
+            fit_slope([p[0] / 3600.0 for p in steady], [p[1] for p in steady]), 3
+        ),
+        "heap_free_mb_after_warmup": [steady[0][2], steady[-1][2]],
+        "heap_mmapped_mb_after_warmup": [steady[0][3], steady[-1][3]],
+    }
 
 
 def fit_slope(xs, ys) -> float:
@@ -266,6 +294,7 @@ def run_soak(
             w = stats.worlds[0]
             s = {
                 "t_s": round(now - t0, 1),
+                "unix_s": round(time.time(), 1),
                 "rss_mb": round(rss, 2),
                 "fds": fds,
                 "threads": nthreads,
@@ -323,6 +352,7 @@ def run_soak(
         "rss_growth_over_run_mb": round(slope_mb_per_h * (xs[-1] - xs[0]), 3) if xs else 0.0,
         "rss_slope_mb_per_1000_ticks": round(slope_mb_per_kilotick, 4),
         "ticks_at_end_of_warmup": steady_samples[0]["tick"],
+        "warmup_end_unix_s": steady_samples[0]["unix_s"],
         "tick_p99_ms_first_third_median": median(first_p99),
         "tick_p99_ms_last_third_median": median(last_p99),
         "tick_p99_ms_range": [
@@ -401,10 +431,12 @@ def main(argv=None) -> int:
                           out, args.churn)  # fmt: skip
     # The allocator's trims (server/app/allocator_policy.cpp logs a summary every 10 minutes and
     # at the end): how long malloc_trim held the arenas.
-    trims = [line for line in (out / "server.log").read_text().splitlines() if "event=malloc_trim" in line]
+    log_lines = (out / "server.log").read_text().splitlines()
+    trims = [line for line in log_lines if "event=malloc_trim" in line]
     if trims:
         report["malloc_trim_last_summary"] = trims[-1].split("event=malloc_trim", 1)[1].strip()
-        (out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
+    report.update(heap_report(log_lines, report["warmup_end_unix_s"]))
+    (out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps({k: v for k, v in report.items() if k != "command_errors"}, indent=1))
     print(f"wrote {out}/report.json and {out}/samples.jsonl")
     return 0 if report["ok"] else 1

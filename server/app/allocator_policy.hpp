@@ -1,5 +1,6 @@
 #pragma once
 // How the server asks glibc's malloc to hand memory back (docs/RELIABILITY.md, "Soak").
+#include <atomic>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -33,18 +34,37 @@ void configure_allocator(const AllocatorOptions& options);
 /// back to the kernel.  It takes each arena's lock in turn while it walks that arena's free
 /// chunks; the tick path does not allocate, so a tick never waits for it (request threads
 /// may, for the walk of one arena: ~1 ms per trim measured, docs/RELIABILITY.md).
+///
+/// It also trims at once (at most every kMinHintGap) when the core hints that a despawn freed a
+/// character (core/common/memory_released.hpp): the next spawn's reservations would otherwise
+/// reuse the freed pages while they are still resident, and resident memory would climb with
+/// every respawn towards everything the characters reserve (~3.6 MB each) rather than what they
+/// write (docs/RELIABILITY.md, "Soak", session 9).  One trimmer at a time installs the hint's
+/// handler; it must outlive the worlds (main.cpp: built before the server, destroyed after).
 class AllocatorTrimmer {
  public:
+  static constexpr double kMinHintGap = 0.1;  // s between two trims a hint asks for
+
   explicit AllocatorTrimmer(const AllocatorOptions& options);
   ~AllocatorTrimmer();  // stops the thread
   AllocatorTrimmer(const AllocatorTrimmer&) = delete;
   AllocatorTrimmer& operator=(const AllocatorTrimmer&) = delete;
+
+  /// Asks for a trim now (what the memory_released() hint calls).  Takes the trimmer's mutex
+  /// for a moment; never allocates.
+  void hint();
+  /// Trims so far, and how many of them a hint asked for (thread-safe).
+  long trims() const { return trims_.load(std::memory_order_relaxed); }
+  long hinted_trims() const { return hinted_trims_.load(std::memory_order_relaxed); }
 
  private:
   void run(double seconds);
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stop_ = false;
+  bool hinted_ = false;
+  std::atomic<long> trims_{0};
+  std::atomic<long> hinted_trims_{0};
   std::thread thread_;
 };
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/common/memory_released.hpp"
 #include "core/world/action_libraries.hpp"
 #include "core/world/character_factory.hpp"
 #include "core/world/character_step.hpp"
@@ -409,6 +410,36 @@ TEST(World, DespawnRemovesTheCharacterAndReportsIt) {
   EXPECT_EQ(w.world_events()[0].kind, EventKind::Despawned);
   EXPECT_EQ(w.world_events()[0].character, 1u);
   EXPECT_EQ(w.character_count(), 1);
+}
+
+namespace {
+int g_released_hints = 0;
+void count_released_hint() { ++g_released_hints; }
+}  // namespace
+
+// The hint the server's allocator policy trims on (memory_released.hpp): once for a tick whose
+// commands freed characters, however many, and never for a tick that freed none.
+TEST(World, ATickThatDespawnsHintsOnceThatMemoryWasReleased) {
+  g_released_hints = 0;
+  kinedyn::set_memory_released_handler(&count_released_hint);
+  World w(1, "arena", WorldSettings{}, nullptr);
+  for (CharacterId id : {1u, 2u, 3u}) w.submit(spawn(id, Vec3(2.0 * id, 0.0, 0.0)));
+  w.tick(nullptr);
+  w.tick(nullptr);
+  EXPECT_EQ(g_released_hints, 0);
+  w.submit(DespawnCommand{1});
+  w.submit(DespawnCommand{3});
+  w.tick(nullptr);
+  EXPECT_EQ(g_released_hints, 1);
+  EXPECT_EQ(w.character_count(), 1);
+  w.submit(DespawnCommand{7});  // no such character: nothing freed
+  w.tick(nullptr);
+  w.tick(nullptr);
+  EXPECT_EQ(g_released_hints, 1);
+  w.submit(DespawnCommand{2});
+  w.tick(nullptr);
+  EXPECT_EQ(g_released_hints, 2);
+  kinedyn::set_memory_released_handler(nullptr);
 }
 
 TEST(World, CharactersAreKeptInIdOrder) {

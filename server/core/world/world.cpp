@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "core/common/error.hpp"
+#include "core/common/memory_released.hpp"
 #include "core/world/character_step.hpp"
 #include "core/world/garment_recovery.hpp"
 
@@ -88,7 +89,8 @@ struct World::Applier {
     e.tick = w.tick_;
     w.world_events_.push_back(e);
     if ((*it)->garment) w.garment_count_.fetch_sub(1, std::memory_order_relaxed);
-    w.characters_.erase(it);
+    w.characters_.erase(it);  // frees the character's buffers (what nobody else holds)
+    ++w.despawned_;
     w.character_count_.store(static_cast<int>(w.characters_.size()), std::memory_order_relaxed);
   }
 
@@ -158,9 +160,13 @@ void World::apply_commands() {
     ++pending_tick_;
   }
   Applier apply{*this};
+  despawned_ = 0;
   for (Command& cmd : applying_) std::visit(apply, cmd);
   commands_applied_.fetch_add(applying_.size(), std::memory_order_relaxed);
   applying_.clear();
+  // Once per tick that freed characters (memory_released.hpp: their pages go back to the kernel
+  // before a spawn reuses them).
+  if (despawned_ > 0) memory_released();
 }
 
 void World::reserve_collisions(const Model& model) {

@@ -131,6 +131,7 @@ class World {
   std::vector<Character*> garment_characters_;
   std::vector<const Model*> reserved_models_;  // models the collision stage is sized for
   std::atomic<std::uint64_t> commands_applied_{0};
+  int despawned_ = 0;  // characters the commands of this tick despawned
   TickStats stats_;
   TickPhases phases_;
 };
