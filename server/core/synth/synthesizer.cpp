@@ -33,6 +33,16 @@ SynthDecision reject(RejectReason reason, std::string message) {
   return d;
 }
 
+/// A rejection of `r`, with the message `describe()` builds only when r.explain asks for one:
+/// the tick reports reason codes (static text), and building a message allocates.
+template <class Describe>
+SynthDecision reject(const SynthRequest& r, RejectReason reason, Describe&& describe) {
+  SynthDecision d;
+  d.reason = reason;
+  if (r.explain) d.message = describe();
+  return d;
+}
+
 void sample_state(const Clip& c, double t, const Placement2D& p, ClipSample& sample,
                   BodyState& out) {
   sample_clip(c, t, sample);
@@ -113,20 +123,25 @@ const Action* planned_last(const SynthesizerState& s) {
 SynthDecision check_request_basics(const Model& model, const SynthesizerState& s,
                                    const SynthRequest& r) {
   if (!r.action)
-    return reject(RejectReason::UnknownAction,
-                  "unknown action (ListActions / `kinedyn actions list` lists them)");
+    return reject(r, RejectReason::UnknownAction, [] {
+      return std::string("unknown action (ListActions / `kinedyn actions list` lists them)");
+    });
   std::string why;
-  if (!action_fits(*r.action, model, &why))
-    return reject(RejectReason::SkeletonMismatch,
-                  why + ": the action was made for another skeleton");
-  if (!is_finite(r.t_fade)) return reject(RejectReason::InvalidRequest, "t_fade must be finite");
+  if (!action_fits(*r.action, model, r.explain ? &why : nullptr))
+    return reject(r, RejectReason::SkeletonMismatch,
+                  [&] { return why + ": the action was made for another skeleton"; });
+  if (!is_finite(r.t_fade))
+    return reject(r, RejectReason::InvalidRequest,
+                  [] { return std::string("t_fade must be finite"); });
   if (r.t_init >= 0 && (!is_finite(r.t_init) || r.t_init > r.action->clip.t_total + kEps))
-    return reject(RejectReason::InvalidRequest, "t_init " + std::to_string(r.t_init) +
-                                                    " s is beyond the action's " +
-                                                    std::to_string(r.action->clip.t_total) + " s");
+    return reject(r, RejectReason::InvalidRequest, [&] {
+      return "t_init " + std::to_string(r.t_init) + " s is beyond the action's " +
+             std::to_string(r.action->clip.t_total) + " s";
+    });
   if (s.falling && !r.reactive)
-    return reject(RejectReason::Falling,
-                  "the character is falling; request again once the fall has ended");
+    return reject(r, RejectReason::Falling, [] {
+      return std::string("the character is falling; request again once the fall has ended");
+    });
   SynthDecision ok;
   ok.accepted = true;
   return ok;
@@ -141,9 +156,9 @@ SynthDecision check_rules(const SynthRequest& r, const PartConstraints& end,
   }
   const PartConstraints start = constraints_at(r.action->clip, 0.0);
   const RuleCheck c = r.transition == Transition::Blend
-                          ? check_blend(end, start, end_name, r.action->name)
-                          : check_connect(end, start, end_name, r.action->name);
-  if (c.reason != RejectReason::None) return reject(c.reason, c.message);
+                          ? check_blend(end, start, end_name, r.action->name, r.explain)
+                          : check_connect(end, start, end_name, r.action->name, r.explain);
+  if (c.reason != RejectReason::None) return reject(r, c.reason, [&] { return c.message; });
   SynthDecision ok;
   ok.accepted = true;
   return ok;
@@ -249,7 +264,7 @@ SynthDecision perform(const Model& model, SynthesizerState& s, SynthesizerWorksp
     ws.last_connective =
         generate_connective_action(model, in, co, ws.connective, ws.connective_clip);
     if (!ws.last_connective.ok)
-      return reject(ws.last_connective.reason, ws.last_connective.message);
+      return reject(r, ws.last_connective.reason, [&] { return ws.last_connective.message; });
     bake_connection(ws.connective_clip, b, pl, ws.sample, ws.to, ws.build, spare);
     finish_current(s, immediate && !over);
     s.previous.reset();
@@ -361,7 +376,9 @@ SynthDecision request_action(const Model& model, SynthesizerState& s, Synthesize
                              const SynthRequest& r, double& m, const SynthesizerOptions& o) {
   SynthDecision d = check_request_basics(model, s, r);
   if (!d.accepted) return d;
-  if (!is_finite(m)) return reject(RejectReason::InvalidRequest, "motion time is NaN or Inf");
+  if (!is_finite(m))
+    return reject(r, RejectReason::InvalidRequest,
+                  [] { return std::string("motion time is NaN or Inf"); });
   if (!s.current) {
     start_synthesizer(model, s, ws, r.action, m, o);
     d.id = s.current_id;
@@ -384,8 +401,9 @@ SynthDecision request_action(const Model& model, SynthesizerState& s, Synthesize
   }
   const int capacity = std::clamp(o.queue_capacity, 1, kMaxQueue);
   if (s.queue_size >= capacity)
-    return reject(RejectReason::QueueFull,
-                  std::to_string(s.queue_size) + " requests already wait for the current action");
+    return reject(r, RejectReason::QueueFull, [&] {
+      return std::to_string(s.queue_size) + " requests already wait for the current action";
+    });
   const Action* last = planned_last(s);
   const PartConstraints end = s.queue_size > 0 ? constraints_at(last->clip, last->clip.t_total)
                                                : constraints_at(a, a.t_total);

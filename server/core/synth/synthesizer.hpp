@@ -46,6 +46,9 @@ struct SynthRequest {
   double t_fade = -1.0;
   bool reactive = false;     // from the reaction generator: accepted while falling
   bool clear_queue = false;  // drop the requests waiting for the current action (Superseded)
+  // false: a rejection carries its reason only, SynthDecision::message stays empty.  The tick
+  // path asks so (it reports reason codes, static text): building the message allocates.
+  bool explain = true;
 };
 
 struct SynthDecision {

@@ -19,9 +19,12 @@ struct RuleCheck {
   std::string message;                       // why not, naming the part and both constraints
 };
 
+/// With `explain` false the message stays empty (nothing allocates: the tick path's checks).
 RuleCheck check_blend(const PartConstraints& current_end, const PartConstraints& next_start,
-                      const std::string& current_name, const std::string& next_name);
+                      const std::string& current_name, const std::string& next_name,
+                      bool explain = true);
 RuleCheck check_connect(const PartConstraints& current_end, const PartConstraints& next_start,
-                        const std::string& current_name, const std::string& next_name);
+                        const std::string& current_name, const std::string& next_name,
+                        bool explain = true);
 
 }  // namespace kinedyn::synth

@@ -84,6 +84,7 @@ void step_character_synth(const Model& model, CharacterSynth& cs, const SynthReq
     r.action = requests[i].action;
     r.transition = requests[i].transition;
     r.timing = requests[i].timing;
+    r.explain = false;  // the event carries the reason code; no message (it would allocate)
     const synth::SynthDecision d =
         synth::request_action(model, s, cs.ws, r, motion_time, cs.options);
     if (!d.accepted) push(events, EventKind::ActionRejected, id, tick, r.action, d.reason, i);
