@@ -76,8 +76,8 @@ const char* usage() {
          "data/)\n"
          "  --log-level LEVEL           debug, info, warn or error (default info)\n"
          "  --malloc-arenas N           glibc malloc arenas (default 2; 0: glibc's own limit)\n"
-         "  --malloc-trim-seconds S     return free heap pages to the kernel every S s\n"
-         "                              (malloc_trim; default 10; 0: never)\n"
+         "  --malloc-trim-seconds S     return free heap pages to the kernel every S s and\n"
+         "                              after every despawn (malloc_trim; default 10; 0: never)\n"
          "  --record FILE               write every command the worlds apply, with its tick, to\n"
          "                              FILE (`kinedyn replay FILE --out DIR` re-runs it)\n";
 }
