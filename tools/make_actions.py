@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the built-in keyframed actions data/actions/{step_forward,step_back,punch,kick}.json.
+"""Writes the built-in keyframed actions data/actions/{step_forward,step_back,punch,lunge_punch,kick}.json.
 
 The dissertation's experiments (3.6) use still, step forward, punch and kick actions "created
 so that all the initial and terminal postures are same in order to perform smooth transition
@@ -244,6 +244,67 @@ def punch():
     )
 
 
+def lunge_punch():
+    """A right straight punch to the body with the pelvis driving into it: the punch of the
+    two-figure sweep (dissertation 3.6, `kinedyn scenario fight`; docs/reactions.md, session 9).
+
+    The jab and the punch hit with the arm alone and the body standing still, so a hit that moves
+    the struck figure's pelvis into eqs. 3.6/3.9 would push the striker back as hard (the contact's
+    impulse is equal and opposite) and topple it first.  Here the pelvis travels 10 cm forward
+    and 7 cm down (knees bending) while the arm extends, 0.28 m/s when the fist lands, so the
+    body's mass is behind the fist (with the striking chain braced at impact,
+    ImpactSupport::strike_impedance) and the lowered shoulder aims the fist at the abdomen and
+    the top of the pelvis.  Both feet stay on the ground; the trunk does not lean (a forward lean
+    of the waist tipped the figure over under dynamic control); the arm extends over 0.4 s, as
+    slow as the jab's, so the striker keeps its balance under dynamic control when it strikes
+    nothing (kinedyn scenario fight at 3 m: pelvis <= 0.3 m/s, no reaction)."""
+    guard = {
+        "r_shoulder_x": -30,
+        "r_elbow_x": -105,
+        "r_shoulder_z": -8,
+        "l_shoulder_x": -35,
+        "l_elbow_x": -110,
+        "l_shoulder_z": 8,
+    }
+    hit = dict(guard)
+    hit.update(
+        {
+            "r_shoulder_x": -85,
+            "r_elbow_x": -4,
+            "r_shoulder_z": 4,
+            "waist_y": 22,
+            "chest_y": 11,
+            "neck_y": -22,
+        }
+    )
+    drive = (0.0, -0.07, 0.10)
+    keys = [
+        key(0.0),
+        key(0.4, root=(0.0, -0.035, 0.0), joints=guard),
+        key(0.8, root=drive, joints=hit),
+        key(1.0, root=drive, joints=hit),
+        key(1.6, root=(0.0, -0.035, 0.0), joints=guard),
+        key(2.2),
+    ]
+    T = 2.2
+    constraints = {
+        "root": [[0.0, T, "spatial"]],
+        "right_foot": [[0.0, T, "supporting"]],
+        "left_foot": [[0.0, T, "supporting"]],
+        "right_hand": [[0.0, T, "angular"]],
+        "left_hand": [[0.0, T, "angular"]],
+    }
+    write(
+        "lunge_punch",
+        "A right straight punch to the body, the pelvis driving 10 cm forward and 7 cm down into it "
+        "(guard at 0.4 s, the fist at its farthest, about 0.7 m ahead of the standing pelvis, from "
+        "0.8 to 1.0 s, back to still at 2.2 s); both feet on the ground.  The punch of the "
+        "two-figure sweep (dissertation 3.6, kinedyn scenario fight; docs/reactions.md).",
+        keys,
+        constraints,
+    )
+
+
 def kick():
     """A left front kick on the right foot.  As for the steps (step()): the pelvis shifts the
     weight onto the right sole in double support and rests over it before the left foot lifts,
@@ -315,4 +376,5 @@ if __name__ == "__main__":
         "0.25 m behind in the still posture.",
     )
     punch()
+    lunge_punch()
     kick()

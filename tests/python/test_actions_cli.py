@@ -4,7 +4,7 @@ CLI and core."""
 from conftest import MOCAP, REPO, run_cli, run_cli_json
 from kinedyn import core
 
-BUILT_IN = ["still", "step_forward", "step_back", "punch", "kick", "squat"]
+BUILT_IN = ["still", "step_forward", "step_back", "punch", "jab", "lunge_punch", "kick", "squat"]
 MOCAP_ACTIONS = [
     "games105_idle",
     "games105_walk",

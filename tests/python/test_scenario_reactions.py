@@ -26,8 +26,46 @@ def test_fight_writes_well_formed_metrics_and_strip(tmp_path):
     for e in m["events"]:
         assert set(e) == {"tick", "character", "kind", "detail"}
         assert e["character"] in ("left", "right")
-    assert {"kind": "action_started", "detail": "jab", "character": "right", "tick": 0} in m["events"]
+    assert {"kind": "action_started", "detail": "lunge_punch", "character": "right", "tick": 0} in m["events"]
     assert (out / "strip.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    "distance, outcome, first_hit_ns, max_speed",
+    # The default lunge_punch against a still figure, 90 frames (docs/reactions.md, session 9):
+    # 0.625 m: the fist lands early in its extension, 20.4 N·s on the contacts' first ticks,
+    # the struck pelvis at 0.37 m/s (eq. 3.6 needs 0.5): dynamic control alone (Figure 3.6);
+    # 0.67 m: 29.6 N·s, a step with the right foot that tips over backward: a fall;
+    # 0.715 m: 28.1 N·s, pelvis 0.55 m/s with 17 m/s², a step with the left foot, still
+    # standing at the end (Figure 3.7 (a)).  The striker keeps its balance in all three.
+    [
+        (0.625, "dynamic_control_only", 20.4, (0.32, 0.5)),
+        (0.67, "fall", 29.6, (1.0, 10.0)),
+        (0.715, "protective_step", 28.1, (0.5, 1.0)),
+    ],
+)
+def test_fight_sweep_gives_all_three_outcomes(distance, outcome, first_hit_ns, max_speed):
+    from kinedyn.scenario_fight import fight_metrics, run_fight
+
+    _, run = run_fight(distance=distance, frames=90)
+    m = fight_metrics(run, distance, "lunge_punch")
+    assert m["outcome"] == outcome
+    assert m["right_outcome"] == "dynamic_control_only"
+    assert m["first_contact_impulse_ns"] == pytest.approx(first_hit_ns, abs=1.0)
+    # The struck pelvis's largest |ṗ| (eqs. 3.6/3.9: 0.5 and 1 m/s): under the step's band, in
+    # it, and a falling figure's.
+    assert max_speed[0] < m["max_root_speed"] < max_speed[1]
+    left = [e["detail"] for e in m["events"] if e["character"] == "left" and e["kind"] == "reaction_started"]
+    steps = [d for d in left if d.startswith("protective_step")]
+    falls = [d for d in left if d.startswith("fall")]
+    # The reactions come from the punch's contacts alone (no scripted impulse), after the hit.
+    assert not [e for e in run["events"] if e["kind"] == "impulse_received"]
+    if outcome == "dynamic_control_only":
+        assert not steps and not falls
+    elif outcome == "protective_step":
+        assert len(steps) == 1 and not falls
+    else:
+        assert falls
 
 
 def test_fight_rejects_bad_input(tmp_path):
@@ -92,10 +130,11 @@ def test_support_margin_is_signed_distance_to_the_polygon():
 def test_fight_counts_every_tick_of_the_punchs_contacts():
     # 0.5 m apart the jab's fist and forearm rest on the left figure's chest and head for some
     # ticks: the persisting contacts push on after the first tick (measured 10.0 N·s in all,
-    # 3.6 N·s on the contacts' first ticks; docs/reactions.md).
+    # 3.6 N·s on the contacts' first ticks, with the hand alone striking on free joints, as
+    # before session 9 made the braced striking arm the default; docs/reactions.md).
     from kinedyn.scenario_fight import fight_metrics, run_fight
 
-    _, run = run_fight(distance=0.5, frames=40)
+    _, run = run_fight(distance=0.5, punch="jab", frames=40, world_options={"strike_impedance": 0.0})
     m = fight_metrics(run, 0.5, "jab")
     assert 0.0 < m["first_contact_impulse_ns"] < m["collision_impulse_ns"]
     assert 5.0 < m["collision_impulse_ns"] < 15.0

@@ -1,15 +1,20 @@
 """`kinedyn scenario fight`: the two-figure experiment of dissertation 3.6 (Figures 3.6, 3.7).
 
 Two characters face each other DISTANCE metres apart (pelvis to pelvis); the one on the right
-plays a punch (`--punch`, default `jab`; the shipped, faster `punch` tips its own figure over under
-dynamic control, see docs/reactions.md) at the one on the left, which stands
-still.  The punch reaches the left figure through the collision stage; the left figure's
-dynamic control reacts, and its reaction generator (3.5) may start a protective step or a
-fall.  The figures run with the same per-character step as the server's world (synthesizer,
+plays a punch (`--punch`, default `lunge_punch`: the pelvis drives into a punch to the body; the
+arm-only `jab` and `punch` never move the struck figure into eqs. 3.6/3.9, see docs/reactions.md)
+at the one on the left, which stands still.  The punch reaches the left figure through the
+collision stage only (no scripted impulse); the left figure's dynamic control reacts, and its
+reaction generator (3.5) may start a protective step or a fall.  As in the dissertation ("we used
+the same punch action for all animations and changed the initial positions"), the distance
+decides where and how fast the fist lands: with `lunge_punch` dynamic control only at 0.61–0.635 m,
+a fall at 0.64–0.70 m, a protective step at 0.705–0.73 m (the default 0.72 m), dynamic control only
+from 0.735 m (docs/reactions.md, "Session 9").  The figures run with the same per-character step as the server's world (synthesizer,
 tracking and dynamic control, simulator, reaction generator, collisions).
 
 DIR/metrics.json: `outcome` (`dynamic_control_only`, `protective_step` or `fall`: the left
-figure's first reaction), `events` (tick, character, kind, detail), `max_root_speed` and
+figure's reactions over the run, a fall counting before a step, so a protective step that ends in
+a fall is a `fall`), `events` (tick, character, kind, detail), `max_root_speed` and
 `max_root_accel` of the left figure (m/s, m/s², the quantities of eqs. 3.6 and 3.9), the
 collision impulse the punch gave it (`collision_impulse_ns`: every tick of every contact;
 `first_contact_impulse_ns`: the contacts' first ticks only), and `min_zmp_margin_m`, its least
@@ -40,7 +45,11 @@ def fight_figures(distance: float, punch: str) -> list:
     ]
 
 
-def run_fight(distance=0.7, punch="jab", frames=90, world_options=None):
+DEFAULT_PUNCH = "lunge_punch"
+DEFAULT_DISTANCE = 0.72
+
+
+def run_fight(distance=DEFAULT_DISTANCE, punch=DEFAULT_PUNCH, frames=90, world_options=None):
     from kinedyn import core
 
     if not math.isfinite(distance) or distance <= 0:
@@ -53,6 +62,8 @@ def run_fight(distance=0.7, punch="jab", frames=90, world_options=None):
 
 
 def outcome_of(events, figure=LEFT) -> str:
+    """The figure's outcome from its reaction_started events: `fall` if it fell at any point (also
+    after a protective step), else `protective_step` if it stepped, else `dynamic_control_only`."""
     kinds = [
         e["detail"].split()[0] for e in events if e["figure"] == figure and e["kind"] == "reaction_started"
     ]
@@ -146,8 +157,12 @@ def cmd_fight(args):
 
 def register(ssub):
     p = ssub.add_parser("fight", help="two figures, the right one punches the left (3.6, Figures 3.6-3.7)")
-    p.add_argument("--distance", type=float, default=0.7, help="pelvis-to-pelvis distance, m")
-    p.add_argument("--punch", default="jab", help="the action the right figure plays (default jab)")
+    p.add_argument(
+        "--distance", type=float, default=DEFAULT_DISTANCE, help="pelvis-to-pelvis distance, m (default 0.72)"
+    )
+    p.add_argument(
+        "--punch", default=DEFAULT_PUNCH, help="the action the right figure plays (default lunge_punch)"
+    )
     p.add_argument("--frames", type=int, default=90, help="frames to run at 30 Hz")
     p.add_argument("--out", required=True, help="output directory (metrics.json, strip.png)")
     p.set_defaults(func=cmd_fight)

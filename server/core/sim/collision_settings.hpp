@@ -18,8 +18,14 @@ struct ImpactSupport {
   double joint_impedance = 0.0;
   // s_chain, [0, 1e6]: a figure striking another's trunk with a limb braces that limb's joints
   // and the trunk's up to the pelvis (Bracing::chain), the muscle tension of a punch or a
-  // kick; its legs stay free.  0: the hand alone hits on free joints (≈ 0.35 kg at the fist).
-  double strike_impedance = 0.0;
+  // kick; its legs stay free.  0: the hand alone hits on free joints (≈ 0.35 kg at the fist);
+  // 12 (default, session 9): the fist hits with the arm and the trunk behind it (≈ 8–9 kg of
+  // effective mass; 7.7 kg at 8, 10.3 kg near-rigid, test_impulse_tipping), which is what
+  // lets the punch of 3.6 make the struck figure step or fall at all (docs/reactions.md,
+  // "Session 9").  A striker whose body stands still topples under its own braced hit (the
+  // contact's impulse comes back to it); data/actions/lunge_punch.json drives its pelvis into
+  // the punch.
+  double strike_impedance = 12.0;
   void validate() const;
 };
 
