@@ -665,7 +665,10 @@ def test_get_stats_reports_ticks_and_traffic(client):
         next(s)
     st = client.stats(w)
     ws = st.worlds[0]
-    assert ws.tick >= 10 and ws.tick_time.ticks >= 10 and ws.tick_time.window >= 10
+    # A tick is timed when it ends, after its frame went out: the stats may be one tick behind
+    # the frame just read (stats.proto, TickTime.ticks); seen in CI on a loaded machine.
+    assert ws.tick >= 10 and ws.tick_time.ticks >= ws.tick - 1
+    assert ws.tick_time.window == ws.tick_time.ticks  # fewer than the 1024-tick window
     # Ordered and real; over 10 ticks p99 is the maximum, which one preempted tick decides on a
     # loaded machine: the p50 is what says the tick fits its period.
     assert 0 < ws.tick_time.p50_ms <= ws.tick_time.p99_ms <= ws.tick_time.max_ms
