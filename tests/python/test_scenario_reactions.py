@@ -38,10 +38,15 @@ def test_fight_writes_well_formed_metrics_and_strip(tmp_path):
     # 0.67 m: 29.6 N·s, a step with the right foot that tips over backward: a fall;
     # 0.715 m: 28.1 N·s, pelvis 0.55 m/s with 17 m/s², a step with the left foot, still
     # standing at the end (Figure 3.7 (a)).  The striker keeps its balance in all three.
+    # Re-measured after the root's target point was bounded to 0.5 s ahead (session 9,
+    # TrackingOptions::max_root_horizon; docs/reactions.md "the pushed pelvis tracked back"): the
+    # striker's pelvis follows the lunge more closely and hits harder (40.5 N·s at 0.625 m, where
+    # the left figure now falls): 0.615 m: 41.5 N·s, pelvis 0.37 m/s, dynamic control only;
+    # 0.67 m: 24.3 N·s, a fall; 0.72 m: 28.1 N·s, 0.55 m/s, a protective step.
     [
-        (0.625, "dynamic_control_only", 20.4, (0.32, 0.5)),
-        (0.67, "fall", 29.6, (1.0, 10.0)),
-        (0.715, "protective_step", 28.1, (0.5, 1.0)),
+        (0.615, "dynamic_control_only", 41.5, (0.32, 0.5)),
+        (0.67, "fall", 24.3, (1.0, 10.0)),
+        (0.72, "protective_step", 28.1, (0.5, 1.0)),
     ],
 )
 def test_fight_sweep_gives_all_three_outcomes(distance, outcome, first_hit_ns, max_speed):
