@@ -226,11 +226,7 @@ KINEDYN_FMA_CLONES void smooth_cloth(const ClothModel& m, const TessellationLayo
     controlled_normals(m, x, ws.face_normal, ws.average_normal, ws.edge_force,
                        ws.controlled_normal);
     const std::vector<Vec3>& n = ws.controlled_normal;
-    for (int e = 0; e < m.edge_count(); ++e) {
-      const ClothEdge& edge = m.edges[e];
-      control_edge_length(x[edge.v[0]], n[edge.v[0]], x[edge.v[1]], n[edge.v[1]], edge.rest_length,
-                          st.edge, ws.edge[e]);
-    }
+    control_edge_lengths(m, x, n, st.edge, ws.edge);
     for (int e = 0; e < m.edge_count(); ++e) {
       out.positions[layout.edge_sample[e]] = ws.edge[e].midpoint;
       out.normals[layout.edge_sample[e]] = ws.edge[e].normal;

@@ -79,12 +79,12 @@ class HalvesLength {
   /// vanishes (a kink of the term, its numerator ~0 too) the floor keeps the slope finite:
   /// the root search's bracket takes over from a useless step.
   double operator()(double h, double& slope) const {
+    // Two loops, each vectorised (four nodes per instruction): in one loop the compiler kept
+    // the nodes scalar, with a branch around each square root (the frame's largest wait).
     double root[8], rate[8];
-#pragma GCC unroll 1
-    for (int q = 0; q < 8; ++q) {
+    for (int q = 0; q < 8; ++q)
       root[q] = std::sqrt(std::max(0.0, aa_[q] + h * (ab_[q] + h * bb_[q])));
-      rate[q] = (0.5 * ab_[q] + h * bb_[q]) / std::max(root[q], 1e-150);
-    }
+    for (int q = 0; q < 8; ++q) rate[q] = (0.5 * ab_[q] + h * bb_[q]) / std::max(root[q], 1e-150);
     double len = 0.0, d = 0.0;
     for (int q = 0; q < 8; ++q) len += root[q], d += rate[q];
     slope = 3.0 * d;
@@ -106,23 +106,12 @@ double polyline(const PnCurve& c, int segments) {
   return len;
 }
 
-}  // namespace
-
-KINEDYN_FMA_CLONES void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb,
-                                            const Vec3& nb, double rest,
-                                            const EdgeControlSettings& st, EdgeControl& r) {
-  const PnCurve curve = pn_edge_curve(pa, na, pb, nb);
-  r.h = 0.0;
-  r.shortened = false;
-  // The curve's midpoint and its normal there (curve_point / curve_normal at t = 1/2).
-  r.base = r.midpoint = (curve.c[0] + curve.c[3] + 3.0 * (curve.c[1] + curve.c[2])) * 0.125;
-  const Vec3 nm = curve.na + curve.nm + curve.nb;
-  const double nm_len = glm::length(nm);
-  r.normal = nm_len > 0.0 ? nm * (1.0 / nm_len) : curve.na;
-  r.curve_length = r.controlled_length = curve_length(curve);
-  if (r.curve_length >= rest) return;
+/// The root search of eq. 4.5's h for a border whose curve (base point, normal and length in
+/// r, as the original patch has them) is shorter than `rest`: r.shortened, r.h, r.midpoint
+/// and r.controlled_length.
+void search_edge_h(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb, double rest,
+                   const EdgeControlSettings& st, EdgeControl& r) {
   r.shortened = true;
-
   const HalvesLength length_at(pa, na, pb, nb, r.base, r.normal);
   const double tol = st.tolerance * rest;
   // Newton's method from eq. 4.6's h0, safeguarded by a bracket [lo, hi] of the root of
@@ -178,6 +167,124 @@ KINEDYN_FMA_CLONES void control_edge_length(const Vec3& pa, const Vec3& na, cons
   r.h = h;
   r.midpoint = r.base + r.normal * h;
   r.controlled_length = len;
+}
+
+/// Four borders' curves side by side, structure of arrays ([component][lane]), as
+/// cloth_surface.cpp's BorderLanes: the curve's midpoint, its unit normal there and its
+/// length, with pn_edge_curve's, the midpoint's and pn_bezier_length's operations per lane
+/// (their conditionals as selects), so that the compiler evaluates four borders per vector
+/// instruction and the square roots and divisions of four borders overlap instead of
+/// waiting on each other.
+struct CurveLanes {
+  double pa[3][4], na[3][4], pb[3][4], nb[3][4];
+  double base[3][4], normal[3][4], length[4];
+
+  void set(int lane, const Vec3& a, const Vec3& an, const Vec3& b, const Vec3& bn) {
+    for (int c = 0; c < 3; ++c)
+      pa[c][lane] = a[c], na[c][lane] = an[c], pb[c][lane] = b[c], nb[c][lane] = bn[c];
+  }
+};
+
+inline void curve_lanes(CurveLanes& k) {
+  for (int l = 0; l < 4; ++l) {
+    const double dx = k.pb[0][l] - k.pa[0][l], dy = k.pb[1][l] - k.pa[1][l],
+                 dz = k.pb[2][l] - k.pa[2][l];
+    const double da = dx * k.na[0][l] + dy * k.na[1][l] + dz * k.na[2][l];
+    const double db = dx * k.nb[0][l] + dy * k.nb[1][l] + dz * k.nb[2][l];
+    // The edge control points (pn_edge_control): c1 = (2 pa + pb - (d·na) na) / 3,
+    // c2 = (2 pb + pa + (d·nb) nb) / 3.
+    double c1[3], c2[3];
+    for (int c = 0; c < 3; ++c) {
+      c1[c] = (2.0 * k.pa[c][l] + k.pb[c][l] - da * k.na[c][l]) * (1.0 / 3.0);
+      c2[c] = (2.0 * k.pb[c][l] + k.pa[c][l] + db * k.nb[c][l]) * (1.0 / 3.0);
+    }
+    // The mid-edge normal (pn_edge_normal): s = na + nb reflected across the plane normal
+    // to d, normalised with one division; na where s vanishes, s / |s| where d does.
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    const double d2_or_1 = d2 > 0.0 ? d2 : 1.0;
+    double sv[3];
+    for (int c = 0; c < 3; ++c) sv[c] = k.na[c][l] + k.nb[c][l];
+    const double s2 = sv[0] * sv[0] + sv[1] * sv[1] + sv[2] * sv[2];
+    const double r = 1.0 / (d2_or_1 * std::sqrt(s2));
+    const double inv = d2_or_1 * r, qr = 2.0 * (da + db) * r;
+    const bool ok = s2 > 1e-24;
+    double nm[3], mid[3];
+    const double d[3] = {dx, dy, dz};
+    for (int c = 0; c < 3; ++c) {
+      nm[c] = ok ? sv[c] * inv - d[c] * qr : k.na[c][l];
+      // The curve's midpoint and its normal there (curve_point / curve_normal at 1/2).
+      k.base[c][l] = (k.pa[c][l] + k.pb[c][l] + 3.0 * (c1[c] + c2[c])) * 0.125;
+      mid[c] = k.na[c][l] + nm[c] + k.nb[c][l];
+    }
+    const double m2 = mid[0] * mid[0] + mid[1] * mid[1] + mid[2] * mid[2];
+    const double m_inv = 1.0 / std::sqrt(m2);
+    for (int c = 0; c < 3; ++c) k.normal[c][l] = m2 > 0.0 ? mid[c] * m_inv : k.na[c][l];
+    // pn_bezier_length: the speeds at the four Gauss–Legendre nodes, summed in node order.
+    double e0[3], e1[3], e2[3];
+    for (int c = 0; c < 3; ++c)
+      e0[c] = c1[c] - k.pa[c][l], e1[c] = c2[c] - c1[c], e2[c] = k.pb[c][l] - c2[c];
+    double len = 0.0;
+    for (int q = 0; q < 4; ++q) {
+      const double x = e0[0] * kPnSpeed.ss[q] + e1[0] * kPnSpeed.st2[q] + e2[0] * kPnSpeed.tt[q];
+      const double y = e0[1] * kPnSpeed.ss[q] + e1[1] * kPnSpeed.st2[q] + e2[1] * kPnSpeed.tt[q];
+      const double z = e0[2] * kPnSpeed.ss[q] + e1[2] * kPnSpeed.st2[q] + e2[2] * kPnSpeed.tt[q];
+      len += kPnLengthWeight[q] * std::sqrt(x * x + y * y + z * z);
+    }
+    k.length[l] = 3.0 * len;
+  }
+}
+
+}  // namespace
+
+KINEDYN_FMA_CLONES void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb,
+                                            const Vec3& nb, double rest,
+                                            const EdgeControlSettings& st, EdgeControl& r) {
+  const PnCurve curve = pn_edge_curve(pa, na, pb, nb);
+  r.h = 0.0;
+  r.shortened = false;
+  // The curve's midpoint and its normal there (curve_point / curve_normal at t = 1/2).
+  r.base = r.midpoint = (curve.c[0] + curve.c[3] + 3.0 * (curve.c[1] + curve.c[2])) * 0.125;
+  const Vec3 nm = curve.na + curve.nm + curve.nb;
+  const double nm_len = glm::length(nm);
+  r.normal = nm_len > 0.0 ? nm * (1.0 / nm_len) : curve.na;
+  r.curve_length = r.controlled_length = curve_length(curve);
+  if (r.curve_length >= rest) return;
+  search_edge_h(pa, na, pb, nb, rest, st, r);
+}
+
+KINEDYN_FMA_CLONES void control_edge_lengths(const ClothModel& m, const std::vector<Vec3>& x,
+                                             const std::vector<Vec3>& n,
+                                             const EdgeControlSettings& st,
+                                             std::vector<EdgeControl>& out) {
+  const int edge_count = m.edge_count();
+  const ClothEdge* edges = m.edges.data();
+  EdgeControl* ctl = out.data();
+  CurveLanes lanes;
+  for (int e = 0; e < edge_count; e += 4) {
+    // Edges e .. e + 3 (the last edge repeated where the count runs out: computed, not stored).
+    const int group = std::min(4, edge_count - e);
+    for (int j = 0; j < 4; ++j) {
+      const ClothEdge& edge = edges[e + std::min(j, group - 1)];
+      lanes.set(j, x[edge.v[0]], n[edge.v[0]], x[edge.v[1]], n[edge.v[1]]);
+    }
+    curve_lanes(lanes);
+    for (int j = 0; j < group; ++j) {
+      EdgeControl& r = ctl[e + j];
+      r.h = 0.0;
+      r.shortened = false;
+      r.base = r.midpoint = Vec3(lanes.base[0][j], lanes.base[1][j], lanes.base[2][j]);
+      r.normal = Vec3(lanes.normal[0][j], lanes.normal[1][j], lanes.normal[2][j]);
+      r.curve_length = r.controlled_length = lanes.length[j];
+    }
+  }
+  // The shortened borders' searches, after every border is measured.
+  for (int e = 0; e < edge_count; ++e) {
+    EdgeControl& r = ctl[e];
+    const ClothEdge& edge = edges[e];
+    if (r.curve_length < edge.rest_length)
+      search_edge_h(x[edge.v[0]], n[edge.v[0]], x[edge.v[1]], n[edge.v[1]], edge.rest_length, st,
+                    r);
+  }
 }
 
 EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,

@@ -7,6 +7,9 @@
 // (the length's derivative in h is cheap, and the length is convex in h), so that the two
 // halves together have the rest length again in about two length evaluations.  Longer curves
 // are left alone (the dynamics constrains elongated edges, 4.4.3).
+#include <vector>
+
+#include "core/cloth/cloth_model.hpp"
 #include "core/cloth/pn_triangle.hpp"
 
 namespace kinedyn {
@@ -34,6 +37,13 @@ EdgeControl control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, 
 /// temporary to copy.
 void control_edge_length(const Vec3& pa, const Vec3& na, const Vec3& pb, const Vec3& nb,
                          double rest, const EdgeControlSettings& settings, EdgeControl& out);
+
+/// Every edge of `m` at positions `x` and particle normals `n`, into out[e] (sized to the
+/// edge count): the same as control_edge_length per edge up to rounding, with the borders
+/// measured four at a time before the shortened ones are searched.  Allocates nothing.
+void control_edge_lengths(const ClothModel& m, const std::vector<Vec3>& x,
+                          const std::vector<Vec3>& n, const EdgeControlSettings& settings,
+                          std::vector<EdgeControl>& out);
 
 /// The length of the two halves pa → p' → pb measured as polylines of `segments` chords
 /// each: an independent check of the quadrature the control uses.
