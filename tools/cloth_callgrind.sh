@@ -13,7 +13,7 @@ import re, sys
 stages = [("advance_cloth", "whole frame"), ("step_cloth", "dynamics + collision"),
           ("integrate_substep", "  integration substep"), ("constrain_elongated_edges", "  stretch constraint"),
           ("collide_cloth", "  collision substep"), ("smooth_cloth", "smoothing + tessellation"),
-          ("controlled_normals", "  normal control"), ("control_edge_length", "  edge length control")]
+          ("controlled_normals", "  normal control"), ("control_edge_lengths", "  edge length control")]
 calls, cost, pending = {}, {}, 0
 for line in sys.stdin:
     m = re.match(r"\s*([\d,]+) \([^)]*\)\s+([<*>])\s+(.*)", line)
