@@ -61,3 +61,36 @@ def test_a_hard_chest_push_still_fells_the_figure():
     assert "fall" in kinds and "fell" in kinds
     assert any(e["kind"] == "reaction_started" and e["detail"].startswith("fall") for e in events)
     assert min(p[0][1] for _, p in frames) < 0.4  # the pelvis near the floor
+
+
+def test_the_tipping_rate_follows_gravity_not_the_whipping_joints():
+    """The 0.66 m fight's striker alone (docs/reactions.md, session 9): `lunge_punch` at the same
+    spawns, the struck figure despawned before the tangle.  Tipping on the edge of its soles with
+    its arm whipping, the ZMP's moment (the joints' own reaction included) asked for ~600 rad/s²
+    about the edge: its tip angle went from 0.36 to 1.14 rad in one step and it left the ground
+    at 15 m/s, its pelvis turning at the free-flight bound (25 rad/s).  A rigid figure tipping
+    about an edge under gravity gets at most m g r / I ≈ 10 rad/s² (an inverted pendulum): one
+    step turns it by a tenth of a radian at most, and it leaves the ground at a falling body's
+    speed (4.7 m/s and 10 rad/s measured)."""
+    w = core.World()
+    left = w.spawn("humanoid")
+    right = w.spawn("humanoid", position=(0.0, 0.0, 0.66), heading=np.pi)
+    w.request_action(right, "lunge_punch", "blend", "immediate")
+    regime, angle = "balanced", 0.0
+    steps, speeds, rates, regimes = [], [], [], set()
+    for tick in range(90):
+        if tick == 46:
+            w.despawn(left)
+        w.tick()
+        d = w.diagnostics(right)
+        if regime == "tipping":
+            steps.append(abs(d["tip_angle"] - angle))
+        regime, angle = d["regime"], d["tip_angle"]
+        regimes.add(regime)
+        b = w.body_state(right)
+        speeds.append(np.linalg.norm(b.root_linear_velocity))
+        rates.append(np.linalg.norm(b.root_angular_velocity))
+    assert {"tipping", "unsupported"} <= regimes  # it still tips and leaves the ground
+    assert 0.0 < max(steps) < 0.2  # rad in one step (0.78 before)
+    assert max(speeds) < 6.0  # m/s (14.9 before)
+    assert max(rates) < 15.0  # rad/s (25, the free-flight bound, before)

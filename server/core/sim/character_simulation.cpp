@@ -262,6 +262,62 @@ void track_in_tip_frame(const Model& model, const Clip& clip, double t,
   ws.acc.root_angular = R * ws.acc.root_angular;
 }
 
+/// The tipping rotation's angular acceleration about the pivot, bounded by what gravity can
+/// supply.  The ground acts at the support edge, so about the edge the only external moment is
+/// gravity's, and the whole figure rotating rigidly about it is an inverted pendulum,
+/// I_n θ̈ = m g r sin θ, at most m g r / I_n (r = |c − p|, I_n the inertia about the rotation's
+/// axis n: ≈ g/r ≈ 10 rad/s² for a standing figure) (Figure 2.3 (b)).  The ZMP's moment
+/// (balance.hpp) adds the reaction of the joints' own accelerations, which is internal: it turns
+/// the figure only while its limbs swing and gives the rotation back when they stop, yet taken
+/// whole into the rigid rotation about the edge it gave ~600 rad/s² in one step (an arm whipping
+/// at 45 rad/s: the striker of docs/reactions.md session 9 launched at 15 m/s).  So |α| is held
+/// to that bound, each hit counted.
+Vec3 gravity_bounded_tipping(const DynamicsWorkspace& dyn, const Vec3& pivot, const Mat3& inertia,
+                             const Vec3& alpha, long& hits) {
+  const double a = glm::length(alpha);
+  if (a == 0.0) return alpha;
+  const double m = dyn.subtree_mass[0];
+  const Vec3 c = dyn.kin.origin[0] + dyn.subtree_first_moment[0] / m;
+  const Vec3 n = alpha / a;
+  const double limit = m * -kGravity.y * glm::length(c - pivot) / glm::dot(n, inertia * n);
+  if (a <= limit) return alpha;
+  ++hits;
+  return alpha * (limit / a);
+}
+
+/// Leaves the tipping regime for free flight: the rotation about the pivot, which the body's own
+/// velocities do not hold (they are relative to the tipping soles' frame), becomes the body's,
+/// v_root += ω × (x_root − p), ω_root += ω: every point keeps its velocity, so momentum and
+/// kinetic energy are unchanged by the switch.  Dropping it (the support lost without passing
+/// fall_angle) lost the motion, and the stale rate then came back on the next touchdown (+440 J
+/// in one step, the 0.605 m fall of docs/reactions.md session 9).
+void carry_tipping_into_flight(const SimulationSettings& settings, CharacterSimulation& sim) {
+  sim.body.root_linear_velocity +=
+      glm::cross(sim.tip_velocity, sim.body.root_position - sim.tip_pivot);
+  sim.body.root_angular_velocity += sim.tip_velocity;
+  sim.velocity_bound_hits += bound_root_velocity(settings, sim.body);  // free flight's
+  sim.tip_velocity = Vec3(0.0);
+  reset_tip_frame(sim);
+}
+
+/// Touching down on the edge of the soles from free flight: the inverse of
+/// carry_tipping_into_flight.  The pelvis's horizontal rotation, if it turns the figure the way
+/// it tips (over the edge, lifting the soles: the ground stops the other way), becomes the rigid
+/// rotation about the edge and leaves the body's own velocities, which are relative to the
+/// tipping soles' frame: every point keeps its velocity, no energy is added.  A push that lifts
+/// the figure off the ground for a step keeps its tipping through the hop; the fall's downward
+/// velocity is left to the landing, as for a figure landing flat.  (Starting from rest lost that
+/// tipping; the stale rate that stood in for it until session 9 came back after longer flights
+/// too, +440 J in one step.)
+void tip_from_flight(CharacterSimulation& sim) {
+  const Vec3 w(sim.body.root_angular_velocity.x, 0.0, sim.body.root_angular_velocity.z);
+  if (glm::dot(w, sim.tip_axis) <= 0.0) return;
+  sim.tip_axis = glm::normalize(w);
+  sim.body.root_linear_velocity -= glm::cross(w, sim.body.root_position - sim.tip_pivot);
+  sim.body.root_angular_velocity -= w;
+  sim.tip_velocity = w;
+}
+
 /// The soles are back down (the tipping is over): the ground takes the rotation (an inelastic
 /// landing) and what is left of the tilt (a step's rotation at most: the tip angle has come
 /// back to zero, or the ZMP is inside a polygon of soles still within contact height of the
@@ -296,6 +352,7 @@ void land(const Model& model, CharacterSimulation& sim) {
 void simulate_step(const Model& model, const Clip& clip, const SimulationSettings& settings,
                    CharacterSimulation& sim, SimulationWorkspace& ws) {
   const double dt = settings.dt, t = sim.motion_time;
+  const SupportRegime previous_regime = sim.regime;
   ws.final_mass_matrix = false;
   sim.start_linear_velocity = sim.body.root_linear_velocity;
   sim.start_angular_velocity = sim.body.root_angular_velocity;
@@ -347,6 +404,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
     keep_supporting_feet_in_reach(model, sim.tracking, sim.body, kin);
     hold_supporting_limbs(model, sim.tracking, sim.body, kin);
   } else if (!balance.supported || sim.fell) {
+    if (sim.regime == SupportRegime::Tipping) carry_tipping_into_flight(settings, sim);
     sim.regime = SupportRegime::Unsupported;
     if (!sim.fell) sim.lying = false;  // off the ground: the stand-up's stance is over
     for (auto& a : sim.tracking.anchors) a.active = false;
@@ -409,10 +467,19 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
                            ? glm::normalize(balance.tipping_acceleration)
                            : Vec3(0.0);
         sim.tip_angle = 0.0;
+        // The body's own velocities carry all of its motion (it was balanced or in flight):
+        // the rotation about the edge starts from rest, or from the flight's (tip_from_flight).
+        sim.tip_velocity = Vec3(0.0);
       }
+      const bool from_flight =
+          sim.regime != SupportRegime::Tipping && previous_regime == SupportRegime::Unsupported;
       sim.regime = SupportRegime::Tipping;
       sim.tip_pivot = Vec3(balance.mmp.x, 0.0, balance.mmp.y);
-      sim.tip_velocity += balance.tipping_acceleration * dt;
+      if (from_flight) tip_from_flight(sim);
+      sim.tip_velocity +=
+          gravity_bounded_tipping(ws.dynamic.dyn, sim.tip_pivot, balance.inertia_about_mmp,
+                                  balance.tipping_acceleration, sim.velocity_bound_hits) *
+          dt;
       // A figure tips no faster than it could tumble in free flight (max_root_rate): a support
       // shrunk to a sliver under an extreme push gave ~4e5 rad/s² in one step (the impulse
       // storm, docs/RELIABILITY.md), which the fall below carried into a 12,500 rad/s flight.
@@ -428,7 +495,10 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
       // step the tilted sole's polygon judges it, as for any tipping.
       const Vec3 m = support_moment(balance.zmp, sim.tip_pivot);
       const Mat3 inertia = whole_body_inertia_about(ws.dynamic.dyn, sim.tip_pivot);
-      sim.tip_velocity += glm::inverse(inertia) * Vec3(-m.x, 0.0, -m.z) * dt;
+      sim.tip_velocity += gravity_bounded_tipping(ws.dynamic.dyn, sim.tip_pivot, inertia,
+                                                  glm::inverse(inertia) * Vec3(-m.x, 0.0, -m.z),
+                                                  sim.velocity_bound_hits) *
+                          dt;
     } else if (sim.regime == SupportRegime::Tipping) {
       // Back inside the touching polygon: the ground takes the rotation.
       land(model, sim);
@@ -451,12 +521,7 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
         land(model, sim);
       } else if (sim.tip_angle > settings.fall_angle) {
         // The support is lost: the figure carries the tipping motion into free flight.
-        sim.body.root_linear_velocity +=
-            glm::cross(sim.tip_velocity, sim.body.root_position - sim.tip_pivot);
-        sim.body.root_angular_velocity += sim.tip_velocity;
-        sim.velocity_bound_hits += bound_root_velocity(settings, sim.body);  // free flight's
-        sim.tip_velocity = Vec3(0.0);
-        reset_tip_frame(sim);
+        carry_tipping_into_flight(settings, sim);
         for (auto& a : sim.tracking.anchors) a.active = false;
         sim.regime = SupportRegime::Unsupported;
         sim.fell = true;
