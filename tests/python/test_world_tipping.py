@@ -71,7 +71,7 @@ def test_the_tipping_rate_follows_gravity_not_the_whipping_joints():
     at 15 m/s, its pelvis turning at the free-flight bound (25 rad/s).  A rigid figure tipping
     about an edge under gravity gets at most m g r / I ≈ 10 rad/s² (an inverted pendulum): one
     step turns it by a tenth of a radian at most, and it leaves the ground at a falling body's
-    speed (4.7 m/s and 10 rad/s measured)."""
+    speed (3.5 m/s and 9.5 rad/s measured)."""
     w = core.World()
     left = w.spawn("humanoid")
     right = w.spawn("humanoid", position=(0.0, 0.0, 0.66), heading=np.pi)

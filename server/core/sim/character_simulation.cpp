@@ -300,24 +300,6 @@ void carry_tipping_into_flight(const SimulationSettings& settings, CharacterSimu
   reset_tip_frame(sim);
 }
 
-/// Touching down on the edge of the soles from free flight: the inverse of
-/// carry_tipping_into_flight.  The pelvis's horizontal rotation, if it turns the figure the way
-/// it tips (over the edge, lifting the soles: the ground stops the other way), becomes the rigid
-/// rotation about the edge and leaves the body's own velocities, which are relative to the
-/// tipping soles' frame: every point keeps its velocity, no energy is added.  A push that lifts
-/// the figure off the ground for a step keeps its tipping through the hop; the fall's downward
-/// velocity is left to the landing, as for a figure landing flat.  (Starting from rest lost that
-/// tipping; the stale rate that stood in for it until session 9 came back after longer flights
-/// too, +440 J in one step.)
-void tip_from_flight(CharacterSimulation& sim) {
-  const Vec3 w(sim.body.root_angular_velocity.x, 0.0, sim.body.root_angular_velocity.z);
-  if (glm::dot(w, sim.tip_axis) <= 0.0) return;
-  sim.tip_axis = glm::normalize(w);
-  sim.body.root_linear_velocity -= glm::cross(w, sim.body.root_position - sim.tip_pivot);
-  sim.body.root_angular_velocity -= w;
-  sim.tip_velocity = w;
-}
-
 /// The soles are back down (the tipping is over): the ground takes the rotation (an inelastic
 /// landing) and what is left of the tilt (a step's rotation at most: the tip angle has come
 /// back to zero, or the ZMP is inside a polygon of soles still within contact height of the
@@ -352,7 +334,6 @@ void land(const Model& model, CharacterSimulation& sim) {
 void simulate_step(const Model& model, const Clip& clip, const SimulationSettings& settings,
                    CharacterSimulation& sim, SimulationWorkspace& ws) {
   const double dt = settings.dt, t = sim.motion_time;
-  const SupportRegime previous_regime = sim.regime;
   ws.final_mass_matrix = false;
   sim.start_linear_velocity = sim.body.root_linear_velocity;
   sim.start_angular_velocity = sim.body.root_angular_velocity;
@@ -467,15 +448,13 @@ void simulate_step(const Model& model, const Clip& clip, const SimulationSetting
                            ? glm::normalize(balance.tipping_acceleration)
                            : Vec3(0.0);
         sim.tip_angle = 0.0;
-        // The body's own velocities carry all of its motion (it was balanced or in flight):
-        // the rotation about the edge starts from rest, or from the flight's (tip_from_flight).
+        // The body's own velocities carry all of its motion (it was balanced, or in flight,
+        // where carry_tipping_into_flight gave them the last tipping): the rotation about the
+        // edge starts from rest (before session 9 a stale rate from before a flight came back).
         sim.tip_velocity = Vec3(0.0);
       }
-      const bool from_flight =
-          sim.regime != SupportRegime::Tipping && previous_regime == SupportRegime::Unsupported;
       sim.regime = SupportRegime::Tipping;
       sim.tip_pivot = Vec3(balance.mmp.x, 0.0, balance.mmp.y);
-      if (from_flight) tip_from_flight(sim);
       sim.tip_velocity +=
           gravity_bounded_tipping(ws.dynamic.dyn, sim.tip_pivot, balance.inertia_about_mmp,
                                   balance.tipping_acceleration, sim.velocity_bound_hits) *
