@@ -39,8 +39,11 @@ KINEDYN_FMA_CLONES int constrain_elongated_edges(const ClothModel& /*model*/,
       const Vec3 d = xp[b] - xp[a];
       const double len2 = glm::dot(d, d);
       if (len2 <= e.limit2) continue;
+      // 1 / |d| as |d| / |d|²: the division no longer waits for the square root (the two
+      // overlap; a pass is a chain of corrections through shared particles), at rounding level.
+      const double inv_len2 = 1.0 / len2;
       const double len = std::sqrt(len2);
-      const Vec3 u = d * (1.0 / len);
+      const Vec3 u = d * (len * inv_len2);
       xp[a] += u * ((len - e.limit) * e.share_a);
       xp[b] -= u * ((len - e.limit) * e.share_b);
       const double separating = glm::dot(vp[b] - vp[a], u);
