@@ -71,10 +71,13 @@ def test_the_tipping_rate_follows_gravity_not_the_whipping_joints():
     at 15 m/s, its pelvis turning at the free-flight bound (25 rad/s).  A rigid figure tipping
     about an edge under gravity gets at most m g r / I ≈ 10 rad/s² (an inverted pendulum): one
     step turns it by a tenth of a radian at most, and it leaves the ground at a falling body's
-    speed (3.5 m/s and 9.5 rad/s measured)."""
+    speed (3.5 m/s and 9.5 rad/s measured).  Since the root's target point is bounded to 0.5 s
+    ahead (TrackingOptions::max_root_horizon, session 9) the striker keeps its feet at 0.66 m; at
+    0.69 m it tips and leaves the ground (measured: 0.058 rad in one step at most, 2.8 m/s,
+    10.4 rad/s)."""
     w = core.World()
     left = w.spawn("humanoid")
-    right = w.spawn("humanoid", position=(0.0, 0.0, 0.66), heading=np.pi)
+    right = w.spawn("humanoid", position=(0.0, 0.0, 0.69), heading=np.pi)
     w.request_action(right, "lunge_punch", "blend", "immediate")
     regime, angle = "balanced", 0.0
     steps, speeds, rates, regimes = [], [], [], set()
