@@ -316,6 +316,43 @@ struct FallCensus {
   }
 };
 
+// A digest of the crowd's state after the measured ticks (every character's simulated and
+// world state, every skirt's particles), bit for bit: two builds whose digests agree have
+// simulated the same crowd (a change meant to save work only, not to change the motion, must
+// leave it as it was).  FNV-1a over the bytes, folded to 40 bits so that a double counter (and the
+// JSON output's 15 digits: --benchmark_format=json) holds it exactly.
+class StateDigest {
+ public:
+  void add(const void* p, size_t bytes) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < bytes; ++i) h_ = (h_ ^ b[i]) * 1099511628211ull;
+  }
+  void add(const BodyState& s) {
+    add(&s.root_position, sizeof(Vec3));
+    add(&s.root_orientation, sizeof(Quat));
+    add(&s.root_linear_velocity, sizeof(Vec3));
+    add(&s.root_angular_velocity, sizeof(Vec3));
+    add(s.q.data(), sizeof(double) * s.q.size());
+    add(s.qd.data(), sizeof(double) * s.qd.size());
+  }
+  void add(const World& w) {
+    for (const auto& c : w.characters()) {
+      add(c->sim.body);
+      add(c->state);
+      add(&c->sim.motion_time, sizeof(double));
+      if (c->garment) {
+        const ClothState& cs = c->garment->cloth->state;
+        add(cs.x.data(), sizeof(Vec3) * cs.x.size());
+        add(cs.v.data(), sizeof(Vec3) * cs.v.size());
+      }
+    }
+  }
+  double value() const { return static_cast<double>((h_ ^ (h_ >> 40)) & ((1ull << 40) - 1)); }
+
+ private:
+  std::uint64_t h_ = 14695981039346656037ull;
+};
+
 void BM_WorldTickLoad(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const int skirts = static_cast<int>(st.range(1));
@@ -357,6 +394,9 @@ void BM_WorldTickLoad(benchmark::State& st) {
   }
   phases.report(st);
   census.report(st);
+  StateDigest digest;
+  digest.add(w);
+  st.counters["state_digest"] = digest.value();
   st.counters["characters"] = n;
   st.counters["skirts"] = w.garment_count();
   st.counters["threads"] = pool.size();

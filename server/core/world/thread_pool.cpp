@@ -20,12 +20,22 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::work_on_current_job() {
+  const int threads = size();
+  int begin = next_.load(std::memory_order_relaxed);
   for (;;) {
-    const int begin = next_.fetch_add(chunk_, std::memory_order_relaxed);
     if (begin >= count_) return;
-    const int end = std::min(count_, begin + chunk_);
+    // Chunks shrink toward the end of the job (guided): once fewer than 8 chunks per thread are
+    // left, a chunk is an eighth of a thread's share of what remains, down to one item, so the
+    // threads finish within about one item of each other.  With fixed chunks the last one
+    // (15 characters at N = 1,000; a fallen figure costs ten standing ones) kept one thread
+    // working alone for up to a few milliseconds, in every parallel stage of the tick.
+    const int remaining = count_ - begin;
+    const int take = std::max(1, std::min(chunk_, remaining / (8 * threads)));
+    if (!next_.compare_exchange_weak(begin, begin + take, std::memory_order_relaxed)) continue;
+    const int end = begin + take;
     fn_(ctx_, begin, end);
-    done_.fetch_add(end - begin, std::memory_order_acq_rel);
+    done_.fetch_add(take, std::memory_order_acq_rel);
+    begin = next_.load(std::memory_order_relaxed);
   }
 }
 
@@ -65,7 +75,8 @@ void ThreadPool::run(int count, RangeFn fn, void* ctx) {
     // Many chunks per thread balance uneven items (a fallen character costs ten standing ones,
     // docs/loadtest.md): a thread that finishes early takes over chunks of about 1/32 of its
     // share, not a quarter of it.  A chunk of 1,000 characters' step is still ~15 characters
-    // (~0.5 ms), so the atomic counter costs nothing measurable.
+    // (~0.5 ms), so the atomic counter costs nothing measurable; the last chunks are smaller
+    // (work_on_current_job).
     chunk_ = std::max(1, count / (size() * 32));
     next_.store(0, std::memory_order_relaxed);
     done_.store(0, std::memory_order_relaxed);
