@@ -237,6 +237,10 @@ void dynamic_control(const Model& model, const BodyState& state, const BodyLoads
   BalanceOptions bo;
   bo.contact_height = opt.contact_height;
   bo.zmp_model = opt.zmp_model;
+  // The ZMP's Jacobian (and the coordinates' momenta, H's columns) only if the control below
+  // needs it: most figures are comfortable and balanced with θ̈_tracking, or not controlled
+  // (lying, unsupported), and return before.
+  bo.zmp_jacobian = false;
   const Balance b = evaluate_balance(model, state, acc, loads, bo, ws.dyn);
   ws.output_balance = b;
   diag.supported = b.supported;
@@ -288,8 +292,10 @@ void dynamic_control(const Model& model, const BodyState& state, const BodyLoads
   // comfortable and balanced ones keep θ̈_tracking.
   if (!opt.enabled || !b.supported || (diag.stressed_dofs == 0 && balanced)) return;
 
-  // evaluate_balance's zmp_derivatives (valid: the figure is supported) left the composite
-  // inertias and momenta of this state and loads: only H's entries remain to be formed.
+  // evaluate_balance (valid: the figure is supported) left the composite inertias of this
+  // state and loads: the ZMP's Jacobian and the coordinates' momenta follow from them, and H's
+  // entries from those.
+  zmp_jacobian_of(model, b.zmp, opt.zmp_model, ws.dyn);
   assemble_mass_matrix(model, Base::Floating, ws.dyn);
   // C + G + F per coordinate (eq. 2.8) for passive control's first phase.
   ws.tmp.noalias() = ws.dyn.H * ws.a;

@@ -25,7 +25,12 @@ Balance evaluate_balance(const Model& model, const BodyState& state, const BodyA
                          DynamicsWorkspace& ws) {
   if (!is_finite(options.contact_height)) throw Error("balance: contact_height must be finite");
   Balance b;
-  b.zmp = zmp_derivatives(model, state, acc, loads, options.zmp_model, ws);
+  if (options.zmp_jacobian) {
+    b.zmp = zmp_derivatives(model, state, acc, loads, options.zmp_model, ws);
+  } else {
+    b.zmp = zero_moment_point(model, state, acc, loads, options.zmp_model, ws);
+    if (b.zmp.valid) composite_inertias(model, loads, ws);  // whole_body_inertia_about below
+  }
   b.polygon = support_polygon(model, options.contact_height, ws);
   b.supported = b.polygon.count > 0 && b.zmp.valid;
   if (!b.supported) return b;

@@ -15,10 +15,14 @@ namespace kinedyn {
 struct BalanceOptions {
   double contact_height = 0.005;  // m: sole vertices at or below this height touch the ground
   ZmpModel zmp_model = ZmpModel::PointMass;
+  // false: the ZMP without its derivatives (zero_moment_point, then the composite inertias):
+  // ws.zmp_jacobian and the coordinates' momenta are left as they were, for zmp_jacobian_of
+  // when they turn out to be needed.  Everything in Balance is the same either way.
+  bool zmp_jacobian = true;
 };
 
 struct Balance {
-  Zmp zmp;                      // with ws.zmp_jacobian filled (zmp_derivatives)
+  Zmp zmp;                      // with ws.zmp_jacobian filled (zmp_derivatives) unless not asked
   SupportPolygon polygon;       // views into the workspace
   bool supported = false;       // some sole vertex touches the ground and the ZMP is defined
   bool balanced = false;        // supported and the ZMP is inside the polygon (Figure 2.3 (a))

@@ -76,6 +76,11 @@ Zmp zmp_derivatives(const Model& model, const BodyState& state, const BodyAccele
     return z;
   }
   composite_inertias(model, loads, ws);
+  zmp_jacobian_of(model, z, zmp_model, ws);
+  return z;
+}
+
+void zmp_jacobian_of(const Model& model, const Zmp& z, ZmpModel zmp_model, DynamicsWorkspace& ws) {
   coordinate_momenta(model, ws);
   const Vec3 q_to_root = ws.kin.origin[0] - z.reference;
   const double dx = z.point.x - z.reference.x, dz = z.point.y - z.reference.z;
@@ -89,7 +94,6 @@ Zmp zmp_derivatives(const Model& model, const BodyState& state, const BodyAccele
     ws.zmp_jacobian(1, k) = (-dT.x - dz * dF.y) * inv;
   }
   check_finite_result(ws.zmp_jacobian, "ZMP derivatives");
-  return z;
 }
 
 }  // namespace kinedyn

@@ -58,6 +58,13 @@ Zmp zmp_from_kinematics(const Model& model, const BodyLoads* loads, ZmpModel zmp
 Zmp zmp_derivatives(const Model& model, const BodyState& state, const BodyAcceleration& acc,
                     const BodyLoads* loads, ZmpModel zmp_model, DynamicsWorkspace& ws);
 
+/// zmp_derivatives' second half, for a valid `z` of the state whose composite inertias ws holds
+/// (composite_inertias after the FK passes, as zero_moment_point and evaluate_balance without
+/// its Jacobian leave them): the coordinates' momenta, then ws.zmp_jacobian.  The same
+/// arithmetic as zmp_derivatives: a caller that needs the Jacobian only sometimes (dynamic
+/// control, which returns early for a comfortable and balanced figure) computes it only then.
+void zmp_jacobian_of(const Model& model, const Zmp& z, ZmpModel zmp_model, DynamicsWorkspace& ws);
+
 /// The moment the ground has to supply about a point p: T(p) = T(Q) − (p − Q) × F.  Its
 /// horizontal components vanish at the ZMP; at the MMP they are what tips the figure (2.3.3).
 inline Vec3 support_moment(const Zmp& z, const Vec3& p) {
