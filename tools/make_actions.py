@@ -144,6 +144,18 @@ def write(name, description, keys, constraints, t_init=0.3, t_term=0.3):
     print("wrote", path)
 
 
+def limb_constraints(T, right_foot=None, left_foot=None):
+    """The constraint timelines (3.3) of an action T long: the root spatial and the hands angular
+    throughout; each foot supporting throughout unless its timeline is given."""
+    return {
+        "root": [[0.0, T, "spatial"]],
+        "right_foot": right_foot or [[0.0, T, "supporting"]],
+        "left_foot": left_foot or [[0.0, T, "supporting"]],
+        "right_hand": [[0.0, T, "angular"]],
+        "left_hand": [[0.0, T, "angular"]],
+    }
+
+
 def step(name, d, description):
     """The left foot steps by d (m, +forward), then the right foot joins it.
 
@@ -187,13 +199,11 @@ def step(name, d, description):
         key(F(T), root=(0.0, 0.0, d), left=ahead, right=(R_SIDE * HIP_X, ANKLE_H, d)),
     ]
     T = F(T)
-    constraints = {
-        "root": [[0.0, T, "spatial"]],
-        "right_foot": [[0.0, F(t5), "supporting"], [F(t5), F(t6), "spatial"], [F(t6), T, "supporting"]],
-        "left_foot": [[0.0, F(t2), "supporting"], [F(t2), F(t3), "spatial"], [F(t3), T, "supporting"]],
-        "right_hand": [[0.0, T, "angular"]],
-        "left_hand": [[0.0, T, "angular"]],
-    }
+    constraints = limb_constraints(
+        T,
+        right_foot=[[0.0, F(t5), "supporting"], [F(t5), F(t6), "spatial"], [F(t6), T, "supporting"]],
+        left_foot=[[0.0, F(t2), "supporting"], [F(t2), F(t3), "spatial"], [F(t3), T, "supporting"]],
+    )
     write(name, description, keys, constraints)
 
 
@@ -227,13 +237,7 @@ def punch():
         key(1.4),
     ]
     T = 1.4
-    constraints = {
-        "root": [[0.0, T, "spatial"]],
-        "right_foot": [[0.0, T, "supporting"]],
-        "left_foot": [[0.0, T, "supporting"]],
-        "right_hand": [[0.0, T, "angular"]],
-        "left_hand": [[0.0, T, "angular"]],
-    }
+    constraints = limb_constraints(T)
     write(
         "punch",
         "A right straight punch from a guard, both feet on the ground (dissertation 3.6: the punch "
@@ -287,13 +291,7 @@ def lunge_punch():
         key(2.2),
     ]
     T = 2.2
-    constraints = {
-        "root": [[0.0, T, "spatial"]],
-        "right_foot": [[0.0, T, "supporting"]],
-        "left_foot": [[0.0, T, "supporting"]],
-        "right_hand": [[0.0, T, "angular"]],
-        "left_hand": [[0.0, T, "angular"]],
-    }
+    constraints = limb_constraints(T)
     write(
         "lunge_punch",
         "A right straight punch to the body, the pelvis driving 10 cm forward and 7 cm down into it "
@@ -346,13 +344,9 @@ def kick():
         key(F(T)),
     ]
     T = F(T)
-    constraints = {
-        "root": [[0.0, T, "spatial"]],
-        "right_foot": [[0.0, T, "supporting"]],
-        "left_foot": [[0.0, F(t2), "supporting"], [F(t2), F(t6), "spatial"], [F(t6), T, "supporting"]],
-        "right_hand": [[0.0, T, "angular"]],
-        "left_hand": [[0.0, T, "angular"]],
-    }
+    constraints = limb_constraints(
+        T, left_foot=[[0.0, F(t2), "supporting"], [F(t2), F(t6), "spatial"], [F(t6), T, "supporting"]]
+    )
     write(
         "kick",
         "A left front kick on the right foot, the left foot back where it started (dissertation 3.6 and "
