@@ -144,6 +144,17 @@ def write(name, description, keys, constraints, t_init=0.3, t_term=0.3):
     print("wrote", path)
 
 
+# The fists-up guard the punches start from and return to (degrees).
+GUARD = {
+    "r_shoulder_x": -30,
+    "r_elbow_x": -105,
+    "r_shoulder_z": -8,
+    "l_shoulder_x": -35,
+    "l_elbow_x": -110,
+    "l_shoulder_z": 8,
+}
+
+
 def limb_constraints(T, right_foot=None, left_foot=None):
     """The constraint timelines (3.3) of an action T long: the root spatial and the hands angular
     throughout; each foot supporting throughout unless its timeline is given."""
@@ -208,14 +219,7 @@ def step(name, d, description):
 
 
 def punch():
-    guard = {
-        "r_shoulder_x": -30,
-        "r_elbow_x": -105,
-        "r_shoulder_z": -8,
-        "l_shoulder_x": -35,
-        "l_elbow_x": -110,
-        "l_shoulder_z": 8,
-    }
+    guard = dict(GUARD)
     hit = dict(guard)
     hit.update(
         {
@@ -262,14 +266,7 @@ def lunge_punch():
     of the waist tipped the figure over under dynamic control); the arm extends over 0.4 s, as
     slow as the jab's, so the striker keeps its balance under dynamic control when it strikes
     nothing (kinedyn scenario fight at 3 m: pelvis <= 0.3 m/s, no reaction)."""
-    guard = {
-        "r_shoulder_x": -30,
-        "r_elbow_x": -105,
-        "r_shoulder_z": -8,
-        "l_shoulder_x": -35,
-        "l_elbow_x": -110,
-        "l_shoulder_z": 8,
-    }
+    guard = dict(GUARD)
     hit = dict(guard)
     hit.update(
         {
